@@ -1,0 +1,5 @@
+//! Writers. Every file is written to a temporary name beside its target and renamed into place,
+//! so a failed or killed run never leaves a half-written file.
+
+pub mod atomic;
+pub use atomic::{write_atomic, write_atomic_with};

@@ -1,0 +1,308 @@
+//! The case file as written (TOML, SI units): plain serde types, no checks beyond types.
+//! [`super::Model::from_case`] turns it into a validated model. Every key is documented in
+//! `docs/case-file.md`.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::error::{Error, InputError};
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    #[serde(default)]
+    pub title: Option<String>,
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Spanwise segments, root to tip.
+    #[serde(rename = "segment", default)]
+    pub segments: Vec<SegmentSpec>,
+    #[serde(rename = "point_mass", default)]
+    pub point_masses: Vec<PointMassSpec>,
+    #[serde(default)]
+    pub support: SupportSpec,
+    #[serde(default)]
+    pub damping: DampingSpec,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSpec {
+    /// Segment length along the span (m).
+    pub length: f64,
+    /// Number of equal beam elements in the segment.
+    pub elements: i64,
+    /// Bending stiffness EI (N·m²).
+    #[serde(
+        rename = "EI",
+        alias = "ei",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub ei: Option<f64>,
+    /// Torsional stiffness GJ (N·m²/rad).
+    #[serde(
+        rename = "GJ",
+        alias = "gj",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub gj: Option<f64>,
+    /// Mass per unit length (kg/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub m: Option<f64>,
+    /// Polar mass moment of inertia per unit length about the elastic axis (kg·m²/m = kg·m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub j: Option<f64>,
+    /// Centre-of-gravity offset aft of the elastic axis (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cg_offset: Option<f64>,
+    /// Rectangular cross-section from which EI, GJ, m and j may be derived.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub section: Option<SectionSpec>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectionSpec {
+    /// Width w (chordwise, m).
+    pub width: f64,
+    /// Height h (thickness, m).
+    pub height: f64,
+    /// Young's modulus (Pa): EI = E·w·h³/12.
+    #[serde(
+        rename = "E",
+        alias = "e",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub e: Option<f64>,
+    /// Shear modulus (Pa): GJ = G·w·h·(w² + h²)/12.
+    #[serde(
+        rename = "G",
+        alias = "g",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub g: Option<f64>,
+    /// Density (kg/m³): m = ρ·w·h.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+}
+
+/// A node given as a 1-based number from the root, or `"root"` / `"tip"`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum NodeSpec {
+    Number(i64),
+    Name(String),
+}
+
+impl Default for NodeSpec {
+    fn default() -> Self {
+        NodeSpec::Name("tip".into())
+    }
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointMassSpec {
+    pub node: NodeSpec,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Rotary (polar) inertia about the elastic axis (kg·m²).
+    #[serde(default)]
+    pub inertia: f64,
+    /// CG offset aft of the elastic axis (m).
+    #[serde(default)]
+    pub offset: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum SupportSpec {
+    /// Root DoFs eliminated (exact).
+    Clamped,
+    /// The paper's method: large coefficients added on the root DoFs.
+    Penalty {
+        /// Added root stiffness = factor × the largest diagonal entry of K.
+        #[serde(default = "default_penalty_stiffness")]
+        stiffness_factor: f64,
+        /// Added root mass = factor × the largest diagonal entry of M.
+        #[serde(default = "default_penalty_mass")]
+        mass_factor: f64,
+    },
+}
+
+pub fn default_penalty_stiffness() -> f64 {
+    1e8
+}
+pub fn default_penalty_mass() -> f64 {
+    1.0
+}
+
+impl Default for SupportSpec {
+    fn default() -> Self {
+        SupportSpec::Clamped
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum DampingSpec {
+    None,
+    /// C = a0·M + a1·K.
+    Rayleigh {
+        /// Mass-proportional coefficient (1/s).
+        a0: f64,
+        /// Stiffness-proportional coefficient (s).
+        a1: f64,
+    },
+    /// C = M Φ diag(2ζᵢωᵢ) Φᵀ M.
+    Modal {
+        /// One ratio for all modes, or a list per mode (mode 1 first).
+        #[serde(default)]
+        zeta: Option<ZetaSpec>,
+        /// Ratios over ranges of mode numbers, applied after `zeta`.
+        #[serde(default, rename = "range")]
+        ranges: Vec<ZetaRangeSpec>,
+        /// Ratio for modes neither `zeta` nor a range covers.
+        #[serde(default)]
+        default: Option<f64>,
+    },
+    /// Hysteretic: complex stiffness (1 + i·g)·K, frequency domain only.
+    Structural {
+        g: f64,
+    },
+}
+
+impl Default for DampingSpec {
+    fn default() -> Self {
+        DampingSpec::None
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum ZetaSpec {
+    All(f64),
+    PerMode(Vec<f64>),
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZetaRangeSpec {
+    /// First mode number (1-based, inclusive).
+    pub first: i64,
+    /// Last mode number (inclusive).
+    pub last: i64,
+    pub zeta: f64,
+}
+
+impl Case {
+    /// Parses case-file text. `file` names the source in error messages.
+    pub fn from_toml_str(text: &str, file: Option<&Path>) -> Result<Case, Error> {
+        let value: toml::Table =
+            toml::from_str(text).map_err(|e| toml_error(&e, text, file, ""))?;
+        Self::from_table(value, text, file)
+    }
+
+    /// Deserializes an already parsed (and possibly edited) table; `text` is the original source
+    /// used to point at line:column.
+    pub fn from_table(table: toml::Table, text: &str, file: Option<&Path>) -> Result<Case, Error> {
+        let de = toml::Value::Table(table);
+        serde_path_to_error::deserialize::<_, Case>(de).map_err(|e| {
+            let path = clean_path(&e.path().to_string());
+            let msg = e.inner().message().to_string();
+            let mut err = InputError::new(path.clone(), msg);
+            err.file = file.map(Path::to_path_buf);
+            err.location = locate(text, &path);
+            Error::from(err)
+        })
+    }
+}
+
+fn clean_path(p: &str) -> String {
+    if p == "." {
+        String::new()
+    } else {
+        p.to_string()
+    }
+}
+
+fn toml_error(e: &toml::de::Error, text: &str, file: Option<&Path>, field: &str) -> Error {
+    let mut err = InputError::new(field, e.message().trim().to_string());
+    err.file = file.map(Path::to_path_buf);
+    err.location = e.span().map(|s| line_col(text, s.start));
+    Error::from(err)
+}
+
+/// 1-based (line, column) of a byte offset.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Finds the line:column of a dotted path such as `segment[1].length` in the original text.
+/// Falls back to the deepest prefix of the path that exists (e.g. the table of a missing key).
+pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
+    let root = toml::de::DeTable::parse(text).ok()?;
+    let mut span = None;
+    let mut table = Some(root.get_ref());
+    let mut array: Option<&toml::de::DeArray> = None;
+    for part in split_path(path) {
+        let next = match (&part, table, array) {
+            (PathPart::Key(k), Some(t), _) => t.get(k.as_str()),
+            (PathPart::Index(i), _, Some(a)) => a.get(*i),
+            _ => None,
+        };
+        let Some(v) = next else { break };
+        span = Some(v.span());
+        table = v.get_ref().as_table();
+        array = v.get_ref().as_array();
+    }
+    span.map(|s| line_col(text, s.start))
+}
+
+enum PathPart {
+    Key(String),
+    Index(usize),
+}
+
+fn split_path(path: &str) -> Vec<PathPart> {
+    let mut out = Vec::new();
+    for piece in path.split('.').filter(|p| !p.is_empty()) {
+        let mut rest = piece;
+        if let Some(b) = rest.find('[') {
+            out.push(PathPart::Key(rest[..b].to_string()));
+            rest = &rest[b..];
+            while let Some(stripped) = rest.strip_prefix('[') {
+                let end = stripped.find(']').unwrap_or(stripped.len());
+                if let Ok(i) = stripped[..end].parse() {
+                    out.push(PathPart::Index(i));
+                }
+                rest = stripped.get(end + 1..).unwrap_or("");
+            }
+        } else {
+            out.push(PathPart::Key(rest.to_string()));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locates_nested_fields() {
+        let text =
+            "title = 'x'\n[[segment]]\nlength = 1.0\nelements = 2\n[[segment]]\nlength = -3.0\n";
+        assert_eq!(locate(text, "segment[1].length"), Some((6, 10)));
+        assert_eq!(locate(text, "title"), Some((1, 9)));
+        assert_eq!(line_col("ab\ncd", 4), (2, 2));
+    }
+}

@@ -1,0 +1,488 @@
+//! Case file → validated [`Model`]. The analyses never re-check what is checked here.
+//!
+//! Nodes are numbered 1..=n from the root in user-facing text (`node = 5`, `5.v`); inside the
+//! library they are 0-based indices (node 0 = root).
+
+pub mod case;
+
+use std::path::Path;
+
+pub use case::{
+    Case, DampingSpec, NodeSpec, PointMassSpec, SectionSpec, SegmentSpec, SupportSpec, ZetaSpec,
+};
+
+use crate::error::{Error, InputError};
+
+/// Stiffness and inertia of a spanwise station (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectionProps {
+    /// Bending stiffness EI (N·m²).
+    pub ei: f64,
+    /// Torsional stiffness GJ (N·m²/rad).
+    pub gj: f64,
+    /// Mass per length (kg/m).
+    pub m: f64,
+    /// Polar mass moment of inertia per length about the elastic axis (kg·m).
+    pub j: f64,
+    /// CG offset aft of the elastic axis (m).
+    pub cg_offset_m: f64,
+}
+
+impl SectionProps {
+    /// Static unbalance per length S = m·e (kg).
+    pub fn static_unbalance(&self) -> f64 {
+        self.m * self.cg_offset_m
+    }
+}
+
+/// A validated segment: `elements` equal elements of `length_m / elements`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    pub length_m: f64,
+    pub elements: usize,
+    pub props: SectionProps,
+}
+
+/// One beam element between nodes `index` and `index + 1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Element {
+    pub length_m: f64,
+    pub segment: usize,
+    pub props: SectionProps,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointMass {
+    /// 0-based node index.
+    pub node: usize,
+    pub mass_kg: f64,
+    /// Polar inertia about the elastic axis (kg·m²).
+    pub inertia_kg_m2: f64,
+    /// CG offset aft of the elastic axis (m).
+    pub offset_m: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Support {
+    /// Root DoFs eliminated.
+    Clamped,
+    /// Root DoFs kept, with `stiffness_factor·max diag K` and `mass_factor·max diag M` added.
+    Penalty {
+        stiffness_factor: f64,
+        mass_factor: f64,
+    },
+}
+
+/// Damping ratios for the modal damping model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalDamping {
+    /// ζ for modes 1, 2, … as far as given.
+    pub per_mode: Vec<f64>,
+    /// ζ for every mode past `per_mode`.
+    pub rest: f64,
+}
+
+impl ModalDamping {
+    pub fn zeta(&self, mode: usize) -> f64 {
+        self.per_mode.get(mode).copied().unwrap_or(self.rest)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Damping {
+    None,
+    Rayleigh { a0: f64, a1: f64 },
+    Modal(ModalDamping),
+    Structural { g: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    pub title: String,
+    pub description: String,
+    pub segments: Vec<Segment>,
+    /// Elements root to tip; element e joins nodes e and e + 1.
+    pub elements: Vec<Element>,
+    /// Spanwise node positions from the root (m).
+    pub node_x_m: Vec<f64>,
+    pub point_masses: Vec<PointMass>,
+    pub support: Support,
+    pub damping: Damping,
+}
+
+impl Model {
+    pub fn node_count(&self) -> usize {
+        self.node_x_m.len()
+    }
+    pub fn span_m(&self) -> f64 {
+        *self.node_x_m.last().unwrap_or(&0.0)
+    }
+    /// Total structural mass including point masses (kg).
+    pub fn total_mass_kg(&self) -> f64 {
+        let beam: f64 = self.elements.iter().map(|e| e.props.m * e.length_m).sum();
+        beam + self.point_masses.iter().map(|p| p.mass_kg).sum::<f64>()
+    }
+
+    /// Reads and validates a case file.
+    pub fn load(path: &Path) -> Result<Model, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::from(InputError::new("", format!("cannot read case file: {e}")).in_file(path))
+        })?;
+        Self::from_toml_str(&text, Some(path))
+    }
+
+    pub fn from_toml_str(text: &str, file: Option<&Path>) -> Result<Model, Error> {
+        let case = Case::from_toml_str(text, file)?;
+        Model::from_case(&case).map_err(|mut e| {
+            e.file = file.map(Path::to_path_buf);
+            e.location = case::locate(text, &e.field);
+            Error::from(e)
+        })
+    }
+
+    /// Validates a case. Errors carry the field path; [`Model::from_toml_str`] adds the location.
+    pub fn from_case(case: &Case) -> Result<Model, InputError> {
+        if case.segments.is_empty() {
+            return Err(InputError::new("segment", "the wing has no segments")
+                .hint("add at least one [[segment]] table with length and elements"));
+        }
+        let mut segments = Vec::with_capacity(case.segments.len());
+        for (i, s) in case.segments.iter().enumerate() {
+            segments.push(validate_segment(s, &format!("segment[{i}]"))?);
+        }
+        let mut elements = Vec::new();
+        let mut node_x_m = vec![0.0];
+        for (si, s) in segments.iter().enumerate() {
+            let l = s.length_m / s.elements as f64;
+            let x0 = *node_x_m.last().unwrap();
+            for e in 0..s.elements {
+                elements.push(Element {
+                    length_m: l,
+                    segment: si,
+                    props: s.props,
+                });
+                // Positions from the segment start, so round-off does not accumulate.
+                node_x_m.push(if e + 1 == s.elements {
+                    x0 + s.length_m
+                } else {
+                    x0 + l * (e + 1) as f64
+                });
+            }
+        }
+        let n_nodes = node_x_m.len();
+        let mut point_masses = Vec::new();
+        for (i, p) in case.point_masses.iter().enumerate() {
+            let f = format!("point_mass[{i}]");
+            let node = resolve_node(&p.node, n_nodes)
+                .map_err(|msg| InputError::new(format!("{f}.node"), msg))?;
+            positive(p.mass, &format!("{f}.mass"), "kg")?;
+            non_negative(p.inertia, &format!("{f}.inertia"), "kg·m²")?;
+            finite(p.offset, &format!("{f}.offset"), "m")?;
+            point_masses.push(PointMass {
+                node,
+                mass_kg: p.mass,
+                inertia_kg_m2: p.inertia,
+                offset_m: p.offset,
+            });
+        }
+        let support = match &case.support {
+            SupportSpec::Clamped => Support::Clamped,
+            SupportSpec::Penalty {
+                stiffness_factor,
+                mass_factor,
+            } => {
+                positive(*stiffness_factor, "support.stiffness_factor", "")?;
+                non_negative(*mass_factor, "support.mass_factor", "")?;
+                Support::Penalty {
+                    stiffness_factor: *stiffness_factor,
+                    mass_factor: *mass_factor,
+                }
+            }
+        };
+        let damping = validate_damping(&case.damping)?;
+        Ok(Model {
+            title: case.title.clone().unwrap_or_else(|| "untitled wing".into()),
+            description: case.description.clone().unwrap_or_default(),
+            segments,
+            elements,
+            node_x_m,
+            point_masses,
+            support,
+            damping,
+        })
+    }
+
+    /// The seed paper's wing (Table 1): 4 elements of 0.356 m, w = 0.26 m, h = 0.0065 m,
+    /// E = 2.34e10 Pa, G = 4.05e6 Pa, m = 0.94 kg/m, j from the cross-section
+    /// (m(w² + h²)/12 ≈ 0.0053 kg·m, Table 1 rounds it to 0.005), Rayleigh a₀ = a₁ = 1e-4.
+    pub fn paper_wing() -> Model {
+        Model::from_case(&paper_wing_case()).expect("the built-in paper wing is valid")
+    }
+}
+
+/// The case behind [`Model::paper_wing`]; `examples/paper_wing.toml` writes the same.
+pub fn paper_wing_case() -> Case {
+    Case {
+        title: Some("Paper wing (Table 1)".into()),
+        description: Some(
+            "Flexible wing of 'Finite Element Method Based Modeling of a Flexible Wing Structure': \
+             4 elements of 0.356 m, rectangular section 0.26 m x 0.0065 m."
+                .into(),
+        ),
+        segments: vec![SegmentSpec {
+            length: 4.0 * 0.356,
+            elements: 4,
+            m: Some(0.94),
+            section: Some(SectionSpec {
+                width: 0.26,
+                height: 0.0065,
+                e: Some(2.34e10),
+                g: Some(4.05e6),
+                density: None,
+            }),
+            ..Default::default()
+        }],
+        point_masses: vec![],
+        support: SupportSpec::Clamped,
+        damping: DampingSpec::Rayleigh { a0: 1e-4, a1: 1e-4 },
+    }
+}
+
+fn finite(v: f64, field: &str, unit: &str) -> Result<f64, InputError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(InputError::new(
+            field,
+            format!("must be a finite number, got {v} {unit}")
+                .trim_end()
+                .to_string(),
+        ))
+    }
+}
+
+fn positive(v: f64, field: &str, unit: &str) -> Result<f64, InputError> {
+    finite(v, field, unit)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(InputError::new(
+            field,
+            format!("must be > 0, got {v} {unit}")
+                .trim_end()
+                .to_string(),
+        ))
+    }
+}
+
+fn non_negative(v: f64, field: &str, unit: &str) -> Result<f64, InputError> {
+    finite(v, field, unit)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(InputError::new(
+            field,
+            format!("must be >= 0, got {v} {unit}")
+                .trim_end()
+                .to_string(),
+        ))
+    }
+}
+
+/// Resolves a user node name (1-based number, `root`, `tip`) to a 0-based index.
+pub fn resolve_node(node: &NodeSpec, n_nodes: usize) -> Result<usize, String> {
+    match node {
+        NodeSpec::Number(k) if *k >= 1 && (*k as u64) <= n_nodes as u64 => Ok(*k as usize - 1),
+        NodeSpec::Number(k) => Err(format!(
+            "node {k} does not exist (nodes are 1..={n_nodes}, 1 = root)"
+        )),
+        NodeSpec::Name(s) => match s.trim().to_ascii_lowercase().as_str() {
+            "root" => Ok(0),
+            "tip" => Ok(n_nodes - 1),
+            other => match other.parse::<i64>() {
+                Ok(k) => resolve_node(&NodeSpec::Number(k), n_nodes),
+                Err(_) => Err(format!(
+                    "'{s}' is not a node (use 1..={n_nodes}, 'root' or 'tip')"
+                )),
+            },
+        },
+    }
+}
+
+fn validate_segment(s: &SegmentSpec, f: &str) -> Result<Segment, InputError> {
+    let length_m = positive(s.length, &format!("{f}.length"), "m")?;
+    if s.elements < 1 {
+        return Err(InputError::new(
+            format!("{f}.elements"),
+            format!("must be at least 1, got {}", s.elements),
+        ));
+    }
+    if s.elements > 50_000_000 {
+        return Err(InputError::new(
+            format!("{f}.elements"),
+            format!("{} elements is more than this machine can hold", s.elements),
+        ));
+    }
+    let section = s.section.as_ref();
+    if let Some(sec) = section {
+        positive(sec.width, &format!("{f}.section.width"), "m")?;
+        positive(sec.height, &format!("{f}.section.height"), "m")?;
+        if let Some(e) = sec.e {
+            positive(e, &format!("{f}.section.E"), "Pa")?;
+        }
+        if let Some(g) = sec.g {
+            positive(g, &format!("{f}.section.G"), "Pa")?;
+        }
+        if let Some(rho) = sec.density {
+            positive(rho, &format!("{f}.section.density"), "kg/m³")?;
+        }
+    }
+    // Each property: given directly, or derived from the section, never both.
+    let pick = |direct: Option<f64>,
+                derived: Option<f64>,
+                key: &str,
+                from: &str,
+                unit: &str|
+     -> Result<f64, InputError> {
+        match (direct, derived) {
+            (Some(v), None) => positive(v, &format!("{f}.{key}"), unit),
+            (None, Some(v)) => Ok(v),
+            (Some(_), Some(_)) => Err(InputError::new(
+                format!("{f}.{key}"),
+                format!("given both directly and through section.{from}"),
+            )
+            .hint(format!("remove {key} or section.{from}"))),
+            (None, None) => Err(InputError::new(
+                format!("{f}.{key}"),
+                format!("missing: give {key} ({unit}) or section.{from}"),
+            )),
+        }
+    };
+    let wh = section.map(|s| (s.width, s.height));
+    let ei = pick(
+        s.ei,
+        section
+            .and_then(|s| s.e)
+            .map(|e| e * s_w(wh) * s_h(wh).powi(3) / 12.0),
+        "EI",
+        "E",
+        "N·m²",
+    )?;
+    let gj = pick(
+        s.gj,
+        section
+            .and_then(|s| s.g)
+            .map(|g| g * s_w(wh) * s_h(wh) * (s_w(wh).powi(2) + s_h(wh).powi(2)) / 12.0),
+        "GJ",
+        "G",
+        "N·m²",
+    )?;
+    let m = pick(
+        s.m,
+        section
+            .and_then(|s| s.density)
+            .map(|rho| rho * s_w(wh) * s_h(wh)),
+        "m",
+        "density",
+        "kg/m",
+    )?;
+    let cg_offset_m = finite(s.cg_offset.unwrap_or(0.0), &format!("{f}.cg_offset"), "m")?;
+    // j about the elastic axis: direct, or the section's m(w² + h²)/12 about its centroid plus
+    // the parallel-axis term m·e² for a CG offset.
+    let j = match (s.j, wh) {
+        (Some(j), _) => positive(j, &format!("{f}.j"), "kg·m")?,
+        (None, Some((w, h))) => m * (w * w + h * h) / 12.0 + m * cg_offset_m * cg_offset_m,
+        (None, None) => {
+            return Err(InputError::new(
+                format!("{f}.j"),
+                "missing: give j (kg·m) or a section",
+            ));
+        }
+    };
+    Ok(Segment {
+        length_m,
+        elements: s.elements as usize,
+        props: SectionProps {
+            ei,
+            gj,
+            m,
+            j,
+            cg_offset_m,
+        },
+    })
+}
+
+fn s_w(wh: Option<(f64, f64)>) -> f64 {
+    wh.map_or(0.0, |x| x.0)
+}
+fn s_h(wh: Option<(f64, f64)>) -> f64 {
+    wh.map_or(0.0, |x| x.1)
+}
+
+fn validate_damping(d: &DampingSpec) -> Result<Damping, InputError> {
+    Ok(match d {
+        DampingSpec::None => Damping::None,
+        DampingSpec::Rayleigh { a0, a1 } => Damping::Rayleigh {
+            a0: non_negative(*a0, "damping.a0", "1/s")?,
+            a1: non_negative(*a1, "damping.a1", "s")?,
+        },
+        DampingSpec::Structural { g } => Damping::Structural {
+            g: non_negative(*g, "damping.g", "")?,
+        },
+        DampingSpec::Modal {
+            zeta,
+            ranges,
+            default,
+        } => {
+            let check = |z: f64, field: &str| -> Result<f64, InputError> {
+                non_negative(z, field, "")?;
+                if z >= 1.0 {
+                    return Err(InputError::new(
+                        field,
+                        format!("damping ratio must be < 1, got {z}"),
+                    ));
+                }
+                Ok(z)
+            };
+            let mut per_mode = Vec::new();
+            let mut rest = match default {
+                Some(z) => check(*z, "damping.default")?,
+                None => 0.0,
+            };
+            match zeta {
+                Some(ZetaSpec::All(z)) => rest = check(*z, "damping.zeta")?,
+                Some(ZetaSpec::PerMode(list)) => {
+                    for (i, z) in list.iter().enumerate() {
+                        per_mode.push(check(*z, &format!("damping.zeta[{i}]"))?);
+                    }
+                }
+                None => {}
+            }
+            for (i, r) in ranges.iter().enumerate() {
+                let f = format!("damping.range[{i}]");
+                if r.first < 1 || r.last < r.first || r.last > 1_000_000 {
+                    return Err(InputError::new(
+                        format!("{f}.last"),
+                        format!(
+                            "mode range {}..={} is empty or reversed (modes are 1-based)",
+                            r.first, r.last
+                        ),
+                    ));
+                }
+                let z = check(r.zeta, &format!("{f}.zeta"))?;
+                if per_mode.len() < r.last as usize {
+                    per_mode.resize(r.last as usize, f64::NAN);
+                }
+                for k in r.first..=r.last {
+                    per_mode[k as usize - 1] = z;
+                }
+            }
+            for z in per_mode.iter_mut() {
+                if z.is_nan() {
+                    *z = rest;
+                }
+            }
+            Damping::Modal(ModalDamping { per_mode, rest })
+        }
+    })
+}
