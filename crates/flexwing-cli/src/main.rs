@@ -1,1 +1,44 @@
-fn main() {}
+//! `flexwing`: the command-line front end. Glue only: parse flags, call the library, print.
+//!
+//! Exit codes: 0 ok, 1 analysis failed, 2 bad input or usage.
+
+mod check;
+mod common;
+mod modes;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "flexwing", version, about = "Flexible-wing FEM: modes, state space, frequency and time response", long_about = None)]
+struct Cli {
+    /// Overwrite output files that already exist.
+    #[arg(long, global = true)]
+    force: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Natural frequencies, mode shapes and labels.
+    ///
+    /// Example: flexwing modes examples/goland_wing.toml --count 6 --plot modes.svg
+    Modes(modes::Args),
+    /// Validate a case file and print a summary (exit 2 on bad input).
+    ///
+    /// Example: flexwing check examples/paper_wing.toml
+    Check(check::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let opts = common::Options { force: cli.force };
+    let result = match cli.command {
+        Command::Modes(a) => modes::run(a, &opts),
+        Command::Check(a) => check::run(a, &opts),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e}");
+        std::process::exit(e.exit_code());
+    }
+}

@@ -3,3 +3,6 @@
 
 pub mod atomic;
 pub use atomic::{write_atomic, write_atomic_with};
+
+pub mod table;
+pub use table::Table;

@@ -33,13 +33,6 @@ impl ModeLabel {
             ModeLabel::Coupled => "coupled",
         }
     }
-    fn letter(self) -> char {
-        match self {
-            ModeLabel::Bending => 'B',
-            ModeLabel::Torsion => 'T',
-            ModeLabel::Coupled => 'C',
-        }
-    }
 }
 
 /// A mode is `bending` (`torsion`) when at least this fraction of its kinetic energy is in the
@@ -57,7 +50,7 @@ pub struct Modes {
     /// Kinetic-energy fraction in φ; bending + torsion = 1.
     pub torsion_fraction: Vec<f64>,
     pub labels: Vec<ModeLabel>,
-    /// Family names in order of frequency: `1B`, `1T`, `2B`, … (`C` for coupled).
+    /// Names by dominant family in order of frequency: `1B`, `1T`, `2B`, …
     pub names: Vec<String>,
     /// ‖Kφ − ω²Mφ‖₂ / (‖K‖∞ ‖φ‖₂) for each mode.
     pub residuals: Vec<f64>,
@@ -133,17 +126,18 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
         .map_err(|_| Error::NoConvergence {
             what: "symmetric eigensolver".into(),
         })?;
-    // μ ascending → ω descending: walk from the end.
-    let mut y = Mat::<f64>::zeros(n, n);
-    for col in 0..n {
+    // μ ascending → ω descending: walk from the end. Only the candidates we may report.
+    let pen = s.dofs.penalized();
+    let ncand = (count + pen.len()).min(n);
+    let mut y = Mat::<f64>::zeros(n, ncand);
+    for col in 0..ncand {
         y.col_mut(col).copy_from(evd.U().col(n - 1 - col));
     }
     l.transpose().solve_upper_triangular_in_place(y.as_mut());
-    let ky = k * &y;
     let my = m * &y;
-    let pen = s.dofs.penalized();
+    let ky = k * &y;
     let mut cols = Vec::with_capacity(count);
-    for col in 0..n {
+    for col in 0..ncand {
         if cols.len() == count {
             break;
         }
@@ -154,40 +148,52 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
             continue; // an artificial mode of the penalty clamp
         }
         let omega2 = (phi.transpose() * ky.col(col)) / t;
-        cols.push((omega2, col, t));
+        cols.push((omega2, col));
     }
     // The Rayleigh quotients may reorder nearly equal pairs.
     cols.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let kept = cols.len();
+    let mut phi = Mat::from_fn(n, kept, |i, j| y[(i, cols[j].1)]);
+    // Mass orthonormalisation in frequency order (Cholesky–QR, equivalent to Gram–Schmidt in
+    // the M inner product): the K-reduction leaves high modes orthogonal only to ~ε·cond(K).
+    let g = phi.transpose() * m * &phi;
+    let g = Mat::from_fn(kept, kept, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+    let lg = g.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
+        matrix: "modal mass",
+        free_dofs: kept,
+    })?;
+    let mut phit = phi.transpose().to_owned();
+    lg.L().solve_lower_triangular_in_place(phit.as_mut());
+    phi = phit.transpose().to_owned();
+    // Sign rule: the component of largest |√Mᵢᵢ φᵢ| is positive.
+    for j in 0..kept {
+        let pivot = (0..n)
+            .max_by(|&a, &b| {
+                (phi[(a, j)].abs() * m[(a, a)].sqrt())
+                    .total_cmp(&(phi[(b, j)].abs() * m[(b, b)].sqrt()))
+            })
+            .unwrap_or(0);
+        if phi[(pivot, j)] < 0.0 {
+            phi.col_mut(j).iter_mut().for_each(|v| *v = -*v);
+        }
+    }
+    let mphi = m * &phi;
+    let kphi = k * &phi;
     let knorm = (0..n)
         .map(|i| (0..n).map(|j| k[(i, j)].abs()).sum::<f64>())
         .fold(0.0, f64::max);
-    let mut shapes = Mat::<f64>::zeros(n, cols.len());
-    let mut omega = Vec::new();
+    let is_t: Vec<bool> = (0..n).map(|i| s.dofs.dof_of(i).1 == Dof::Phi).collect();
+    // Family energies: φ_bᵀ M_bb φ_b and φ_tᵀ M_tt φ_t (the cross terms of an offset excluded).
+    let phi_b = Mat::from_fn(n, kept, |i, j| if is_t[i] { 0.0 } else { phi[(i, j)] });
+    let phi_t = Mat::from_fn(n, kept, |i, j| if is_t[i] { phi[(i, j)] } else { 0.0 });
+    let (mb, mt) = (m * &phi_b, m * &phi_t);
+    let mut omega = Vec::with_capacity(kept);
     let (mut bf, mut tf, mut labels, mut residuals) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (out, &(omega2, col, t)) in cols.iter().enumerate() {
-        let scale = 1.0 / t.sqrt();
-        let mut phi: Vec<f64> = (0..n).map(|i| y[(i, col)] * scale).collect();
-        let pivot = (0..n)
-            .max_by(|&a, &b| {
-                (phi[a].abs() * m[(a, a)].sqrt()).total_cmp(&(phi[b].abs() * m[(b, b)].sqrt()))
-            })
-            .unwrap();
-        if phi[pivot] < 0.0 {
-            phi.iter_mut().for_each(|v| *v = -*v);
-        }
-        // Mass re-orthogonalisation against the lower (more accurate) modes: the K-reduction
-        // leaves high modes orthogonal only to ~ε·cond(K); this restores Φᵀ M Φ = I.
-        for prev in 0..out {
-            let p = shapes.col(prev);
-            let mp = m * p;
-            let c: f64 = (0..n).map(|i| phi[i] * mp[i]).sum();
-            phi.iter_mut().enumerate().for_each(|(i, v)| *v -= c * p[i]);
-        }
-        let mphi = m * faer::ColRef::from_slice(&phi);
-        let t2: f64 = (0..n).map(|i| phi[i] * mphi[i]).sum();
-        phi.iter_mut().for_each(|v| *v /= t2.sqrt());
-        let (tb, tt) = family_energy(s, m, &phi);
+    for j in 0..kept {
+        let omega2 = phi.col(j).transpose() * kphi.col(j);
+        let tb: f64 = phi_b.col(j).transpose() * mb.col(j);
+        let tt: f64 = phi_t.col(j).transpose() * mt.col(j);
         let b = tb / (tb + tt);
         bf.push(b);
         tf.push(1.0 - b);
@@ -198,17 +204,17 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
         } else {
             ModeLabel::Coupled
         });
-        let r = residual(k, m, &phi, omega2);
-        residuals.push(r / (knorm * norm(&phi)));
-        for (i, v) in phi.iter().enumerate() {
-            shapes[(i, out)] = *v;
-        }
+        let r = (0..n)
+            .map(|i| (kphi[(i, j)] - omega2 * mphi[(i, j)]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        residuals.push(r / (knorm * phi.col(j).norm_l2()));
         omega.push(omega2.max(0.0).sqrt());
     }
-    let names = family_names(&labels);
+    let names = family_names(&bf);
     Ok(Modes {
         omega_rad_s: omega,
-        shapes,
+        shapes: phi,
         bending_fraction: bf,
         torsion_fraction: tf,
         labels,
@@ -217,47 +223,20 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
     })
 }
 
-fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
-fn residual(k: MatRef<'_, f64>, m: MatRef<'_, f64>, phi: &[f64], omega2: f64) -> f64 {
-    let n = phi.len();
-    (0..n)
-        .map(|i| {
-            let r: f64 = (0..n)
-                .map(|j| (k[(i, j)] - omega2 * m[(i, j)]) * phi[j])
-                .sum();
-            r * r
-        })
-        .sum::<f64>()
-        .sqrt()
-}
-
-/// Kinetic energy (×2, per unit ω²) of the bending part and of the torsion part of a shape.
-fn family_energy(s: &Structure, m: MatRef<'_, f64>, phi: &[f64]) -> (f64, f64) {
-    let n = phi.len();
-    let is_t: Vec<bool> = (0..n).map(|i| s.dofs.dof_of(i).1 == Dof::Phi).collect();
-    let (mut tb, mut tt) = (0.0, 0.0);
-    for i in 0..n {
-        for j in 0..n {
-            if is_t[i] == is_t[j] {
-                let e = phi[i] * m[(i, j)] * phi[j];
-                if is_t[i] { tt += e } else { tb += e }
-            }
-        }
-    }
-    (tb, tt)
-}
-
-fn family_names(labels: &[ModeLabel]) -> Vec<String> {
-    let mut counts = [0usize; 3];
-    labels
+/// Names by dominant family (more than half the kinetic energy), numbered in frequency order:
+/// a coupled mode that is mostly torsion is `nT`.
+fn family_names(bending_fraction: &[f64]) -> Vec<String> {
+    let (mut nb, mut nt) = (0, 0);
+    bending_fraction
         .iter()
-        .map(|l| {
-            let c = &mut counts[*l as usize];
-            *c += 1;
-            format!("{}{}", c, l.letter())
+        .map(|&b| {
+            if b >= 0.5 {
+                nb += 1;
+                format!("{nb}B")
+            } else {
+                nt += 1;
+                format!("{nt}T")
+            }
         })
         .collect()
 }
@@ -277,4 +256,35 @@ pub fn mac(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
             ab[(i, j)] * ab[(i, j)] / d
         }
     })
+}
+
+impl Modes {
+    /// The mode table (one row per mode) with units in the headers.
+    pub fn table(&self) -> crate::io::Table {
+        use crate::io::table::num;
+        let mut t = crate::io::Table::new(&[
+            "index",
+            "name",
+            "label",
+            "omega_rad_s",
+            "f_hz",
+            "bending_fraction",
+            "torsion_fraction",
+            "residual",
+        ]);
+        let f = self.f_hz();
+        for i in 0..self.len() {
+            t.push(vec![
+                (i + 1).to_string(),
+                self.names[i].clone(),
+                self.labels[i].as_str().into(),
+                num(self.omega_rad_s[i]),
+                num(f[i]),
+                num(self.bending_fraction[i]),
+                num(self.torsion_fraction[i]),
+                format!("{:.2e}", self.residuals[i]),
+            ]);
+        }
+        t
+    }
 }

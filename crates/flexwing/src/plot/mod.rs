@@ -1,1 +1,127 @@
-//! Figures.
+//! Figures, as SVG or PNG by the file extension. They consume result types only.
+//!
+//! Text is drawn with DejaVu Sans embedded in the binary (Bitstream Vera licence, see
+//! `assets/DejaVuSans-LICENSE.txt`), so PNG labels render on a machine without any fonts.
+
+mod modes;
+
+pub use modes::mode_shapes;
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::error::{Error, InputError};
+use crate::io::write_atomic_with;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+pub(crate) const FONT_FAMILY: &str = "sans-serif";
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        let _ = plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT);
+        let _ = plotters::style::register_font(FONT_FAMILY, FontStyle::Bold, FONT);
+    });
+}
+
+/// Something that can draw itself on any plotters backend.
+pub trait Figure {
+    /// Pixel size (width, height).
+    fn size(&self) -> (u32, u32) {
+        (1000, 700)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Output format by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Svg,
+    Png,
+}
+
+impl Format {
+    pub fn from_path(path: &Path) -> Result<Format, Error> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("svg") => Ok(Format::Svg),
+            Some("png") => Ok(Format::Png),
+            _ => Err(InputError::new(
+                "--plot",
+                format!("'{}': plot file must end in .svg or .png", path.display()),
+            )
+            .into()),
+        }
+    }
+}
+
+/// Renders a figure to an SVG string.
+pub fn to_svg(fig: &impl Figure) -> Result<String, String> {
+    register_font();
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, fig.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        fig.draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(s)
+}
+
+/// Writes a figure to `path` (.svg or .png) atomically.
+pub fn save(fig: &impl Figure, path: &Path, force: bool) -> Result<(), Error> {
+    let format = Format::from_path(path)?;
+    register_font();
+    write_atomic_with(path, force, |tmp| match format {
+        Format::Svg => std::fs::write(tmp, to_svg(fig)?).map_err(|e| e.to_string()),
+        Format::Png => {
+            let root = BitMapBackend::new(tmp, fig.size()).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| e.to_string())?;
+            fig.draw(&root)?;
+            root.present().map_err(|e| e.to_string())
+        }
+    })
+}
+
+/// A qualitative palette (Tableau 10), one colour per curve.
+pub fn colour(i: usize) -> RGBColor {
+    const P: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    let (r, g, b) = P[i % P.len()];
+    RGBColor(r, g, b)
+}
+
+pub(crate) fn err(e: impl std::fmt::Display) -> String {
+    e.to_string()
+}
+
+/// Axis range with a small margin; never empty.
+pub(crate) fn padded(lo: f64, hi: f64) -> std::ops::Range<f64> {
+    let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    };
+    let span = (hi - lo).abs().max(1e-12 * lo.abs().max(1.0));
+    (lo - 0.05 * span)..(hi + 0.05 * span)
+}

@@ -1,0 +1,44 @@
+//! A small column table that becomes CSV (headers carry units: `omega_rad_s,f_hz`).
+
+use std::path::Path;
+
+use crate::error::Error;
+
+#[derive(Debug, Clone, Default)]
+pub struct Table {
+    pub headers: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    pub fn new(headers: &[&str]) -> Table {
+        Table {
+            headers: headers.iter().map(|s| s.to_string()).collect(),
+            rows: Vec::new(),
+        }
+    }
+    pub fn push(&mut self, row: Vec<String>) {
+        debug_assert_eq!(row.len(), self.headers.len());
+        self.rows.push(row);
+    }
+    pub fn to_csv(&self) -> Vec<u8> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        // Writing to a Vec cannot fail.
+        let _ = w.write_record(&self.headers);
+        for r in &self.rows {
+            let _ = w.write_record(r);
+        }
+        w.into_inner().unwrap_or_default()
+    }
+    pub fn write_csv(&self, path: &Path, force: bool) -> Result<(), Error> {
+        super::write_atomic(path, &self.to_csv(), force)
+    }
+}
+
+/// Shortest round-trip representation of a float for CSV and tables.
+pub fn num(x: f64) -> String {
+    format!("{x:e}")
+        .parse::<f64>()
+        .map(|_| format!("{x}"))
+        .unwrap_or_default()
+}
