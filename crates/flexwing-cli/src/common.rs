@@ -31,3 +31,51 @@ pub fn print_json(value: &serde_json::Value) {
         serde_json::to_string_pretty(value).unwrap_or_default()
     );
 }
+
+use flexwing::assembly::{
+    DampingMatrix, InputChannel, OutputChannel, Structure, assemble, channels, damping_matrix,
+};
+
+/// A model with its assembled matrices, damping and named channels.
+pub struct Prepared {
+    pub model: Model,
+    pub structure: Structure,
+    pub damping: DampingMatrix,
+    pub inputs: Vec<InputChannel>,
+    pub outputs: Vec<OutputChannel>,
+}
+
+/// Loads the case, assembles it and resolves the channels (defaults: tip force and torque to tip
+/// deflection and twist, as the paper's Fig. 11).
+pub fn prepare(
+    case: Option<&Path>,
+    inputs: &[String],
+    outputs: &[String],
+) -> Result<Prepared, Error> {
+    let model = load_model(case)?;
+    let structure = assemble(&model);
+    let inputs = channels::parse_inputs(inputs, &structure.dofs)?;
+    let outputs = channels::parse_outputs(outputs, &structure.dofs)?;
+    let damping = damping_matrix(&structure, &model.damping)?;
+    Ok(Prepared {
+        model,
+        structure,
+        damping,
+        inputs,
+        outputs,
+    })
+}
+
+/// Validates a `--modes N` request against the model.
+pub fn check_mode_count(n: usize, s: &Structure) -> Result<(), Error> {
+    let avail = flexwing::modal::available(s);
+    if n == 0 || n > avail {
+        return Err(flexwing::InputError::new(
+            "--modes",
+            format!("{n} modes requested, the model has {avail} free DoFs"),
+        )
+        .hint(format!("use 1..={avail}"))
+        .into());
+    }
+    Ok(())
+}

@@ -4,7 +4,10 @@
 
 mod check;
 mod common;
+mod frf;
 mod modes;
+mod simulate;
+mod statespace;
 
 use clap::{Parser, Subcommand};
 
@@ -28,6 +31,18 @@ enum Command {
     ///
     /// Example: flexwing check examples/paper_wing.toml
     Check(check::Args),
+    /// Export the state-space model (A, B, C, D) with labels to .json, .npz or .mat.
+    ///
+    /// Example: flexwing statespace --input 5.v --input 5.phi --output 5.v.acc --out wing.mat
+    Statespace(statespace::Args),
+    /// Frequency response and Bode plot between named inputs and outputs.
+    ///
+    /// Example: flexwing frf --input tip.v --output tip.v --omega 1:1000:2000:log --plot bode.png
+    Frf(frf::Args),
+    /// Time simulation (ZOH, FOH or Newmark) with chirp, sine, step, impulse, 1-cos or file inputs.
+    ///
+    /// Example: flexwing simulate --input 5.v --signal chirp:0:25:10 --output 5.v.acc --plot chirp.png
+    Simulate(simulate::Args),
 }
 
 fn main() {
@@ -36,6 +51,9 @@ fn main() {
     let result = match cli.command {
         Command::Modes(a) => modes::run(a, &opts),
         Command::Check(a) => check::run(a, &opts),
+        Command::Statespace(a) => statespace::run(a, &opts),
+        Command::Frf(a) => frf::run(a, &opts),
+        Command::Simulate(a) => simulate::run(a, &opts),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

@@ -17,14 +17,20 @@
 //! - [`element`]: the 6×6 element kernels;
 //! - [`assembly`]: DoF map, global M and K, root support;
 //! - [`modal`]: natural frequencies, mass-normalised shapes, labels, MAC;
+//! - [`frequency`]: frequency response H(iω), Bode data;
+//! - [`time`]: signals, ZOH/FOH discretization, Newmark;
+//! - [`statespace`]: (A, B, C, D) with labelled states, inputs and outputs;
 //! - [`io`], [`plot`]: writers and figures; they consume result types only.
 
 pub mod assembly;
 pub mod element;
 pub mod error;
+pub mod frequency;
 pub mod io;
 pub mod modal;
 pub mod model;
 pub mod plot;
+pub mod statespace;
+pub mod time;
 
 pub use error::{Error, InputError, Result};

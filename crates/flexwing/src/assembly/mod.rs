@@ -3,6 +3,12 @@
 //! Global DoFs are stored node by node, `[v, θ, φ]` per node from root to tip (the paper's
 //! vector X of eq. 17), which keeps the bandwidth at 5 (6-DoF elements overlapping by 3).
 
+pub mod channels;
+pub mod damping;
+
+pub use channels::{InputChannel, OutputChannel, Quantity};
+pub use damping::{DampingMatrix, damping_matrix};
+
 use faer::{Mat, MatRef};
 
 use crate::element;

@@ -6,3 +6,6 @@ pub use atomic::{write_atomic, write_atomic_with};
 
 pub mod table;
 pub use table::Table;
+
+pub mod export;
+pub use export::write_state_space;

@@ -3,9 +3,13 @@
 //! Text is drawn with DejaVu Sans embedded in the binary (Bitstream Vera licence, see
 //! `assets/DejaVuSans-LICENSE.txt`), so PNG labels render on a machine without any fonts.
 
+mod bode;
 mod modes;
+mod time;
 
+pub use bode::bode;
 pub use modes::mode_shapes;
+pub use time::time_response;
 
 use std::path::Path;
 use std::sync::Once;

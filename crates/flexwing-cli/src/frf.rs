@@ -1,0 +1,164 @@
+use std::path::PathBuf;
+
+use flexwing::frequency::{self, Frf};
+use flexwing::statespace::{self, Coordinates};
+use flexwing::{Error, modal, plot};
+use serde_json::json;
+
+use crate::common::{Options, check_mode_count, check_outputs, prepare, print_json};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Case file (TOML); the built-in paper wing when omitted.
+    case: Option<PathBuf>,
+    /// Input NODE.DOF, repeatable [default: tip.v and tip.phi].
+    #[arg(long = "input", value_name = "NODE.DOF")]
+    inputs: Vec<String>,
+    /// Output NODE.DOF[.disp|.vel|.acc], repeatable [default: tip.v and tip.phi].
+    #[arg(long = "output", value_name = "NODE.DOF.Q")]
+    outputs: Vec<String>,
+    /// Frequency grid in rad/s: START:STOP:POINTS[:log|:lin]
+    /// [default: ω₁/10 to 1.5·ω₈ (or the highest mode), 2000 log points].
+    #[arg(long, value_name = "GRID")]
+    omega: Option<String>,
+    /// Modal superposition over the first N modes (direct solve when omitted).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// Show frequencies in Hz in the text summary (computation and files stay in rad/s).
+    #[arg(long)]
+    hz: bool,
+    /// Print one JSON document on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Write the response as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Bode plot (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+}
+
+pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
+    if let Some(p) = &a.plot {
+        plot::Format::from_path(p)?;
+    }
+    check_outputs(&[&a.csv, &a.plot], opts)?;
+    let grid = a
+        .omega
+        .as_deref()
+        .map(|g| frequency::parse_grid(g, "--omega"))
+        .transpose()?;
+    let p = prepare(a.case.as_deref(), &a.inputs, &a.outputs)?;
+    let avail = modal::available(&p.structure);
+    let modes = modal::solve(&p.structure, Some(avail.min(a.modes.unwrap_or(0).max(8))))?;
+    let omega = match grid {
+        Some(g) => g,
+        None => {
+            let top = modes.omega_rad_s[modes.len().min(8) - 1];
+            frequency::parse_grid(
+                &format!("{}:{}:2000:log", modes.omega_rad_s[0] / 10.0, 1.5 * top),
+                "--omega",
+            )?
+        }
+    };
+    let frf: Frf = match a.modes {
+        Some(n) => {
+            check_mode_count(n, &p.structure)?;
+            let c = p.damping.viscous("a modal frequency response")?;
+            let ss = statespace::build(
+                &p.structure,
+                c,
+                &p.inputs,
+                &p.outputs,
+                Coordinates::Modal {
+                    modes: n,
+                    static_correction: true,
+                },
+            )?;
+            frequency::from_state_space(&ss, &omega)?
+        }
+        None => frequency::response(&p.structure, &p.damping, &p.inputs, &p.outputs, &omega)?,
+    };
+    if let Some(path) = &a.csv {
+        frf.table().write_csv(path, opts.force)?;
+    }
+    if let Some(path) = &a.plot {
+        plot::save(
+            &plot::bode(&p.model.title, &frf, &modes.omega_rad_s),
+            path,
+            opts.force,
+        )?;
+    }
+    if a.json {
+        let mut channels = Vec::new();
+        for o in 0..frf.outputs.len() {
+            for i in 0..frf.inputs.len() {
+                let h = &frf.h[o][i];
+                channels.push(json!({
+                    "input": frf.inputs[i], "output": frf.outputs[o],
+                    "re": h.iter().map(|v| v.re).collect::<Vec<_>>(),
+                    "im": h.iter().map(|v| v.im).collect::<Vec<_>>(),
+                    "mag": frf.magnitude(o, i), "mag_db": frf.magnitude_db(o, i), "phase_deg": frf.phase_deg(o, i),
+                    "peaks_rad_s": frf.peaks(o, i),
+                }));
+            }
+        }
+        print_json(&json!({ "omega_rad_s": frf.omega_rad_s, "channels": channels }));
+        return Ok(());
+    }
+    let (unit, scale) = if a.hz {
+        ("Hz", 1.0 / (2.0 * std::f64::consts::PI))
+    } else {
+        ("rad/s", 1.0)
+    };
+    println!(
+        "{} — {} points from {:.4} to {:.4} {unit}",
+        p.model.title,
+        omega.len(),
+        omega[0] * scale,
+        omega[omega.len() - 1] * scale
+    );
+    println!(
+        "natural frequencies ({unit}): {}",
+        modes
+            .omega_rad_s
+            .iter()
+            .zip(&modes.names)
+            .map(|(w, n)| format!("{n} {:.3}", w * scale))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for o in 0..frf.outputs.len() {
+        for i in 0..frf.inputs.len() {
+            let peaks: Vec<String> = frf
+                .peaks(o, i)
+                .iter()
+                .map(|w| {
+                    let (k, wn) = modes
+                        .omega_rad_s
+                        .iter()
+                        .enumerate()
+                        .min_by(|x, y| (x.1 - w).abs().total_cmp(&(y.1 - w).abs()))
+                        .unwrap();
+                    format!(
+                        "{:.3} ({} {:+.2} %)",
+                        w * scale,
+                        modes.names[k],
+                        100.0 * (w - wn) / wn
+                    )
+                })
+                .collect();
+            println!(
+                "  {} -> {}: peaks {unit}: {}",
+                frf.inputs[i],
+                frf.outputs[o],
+                if peaks.is_empty() {
+                    "none".into()
+                } else {
+                    peaks.join(", ")
+                }
+            );
+        }
+    }
+    Ok(())
+}

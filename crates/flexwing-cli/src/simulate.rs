@@ -1,0 +1,240 @@
+use std::path::PathBuf;
+
+use flexwing::statespace::{self, Coordinates};
+use flexwing::time::{self, Hold, Signal, TimeHistory, newmark};
+use flexwing::{Error, InputError, modal, plot};
+
+use crate::common::{Options, check_mode_count, check_outputs, prepare};
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    /// Exact discretization, input held constant over a step.
+    Zoh,
+    /// Exact discretization, input linear between samples.
+    Foh,
+    /// Newmark-β average acceleration on M q̈ + C q̇ + K q = F (sparse; for large models).
+    Newmark,
+}
+
+#[derive(clap::Args)]
+#[command(after_help = "SIGNALS (one --signal per --input, in order):
+  chirp:F0:F1:T[:A]        linear chirp from F0 to F1 Hz over T s, amplitude A (default 1), 0 after T
+  logchirp:F0:F1:T[:A]     logarithmic chirp
+  sine:F[:A[:PHASE_DEG]]   sine of F Hz
+  step:A[:T0]              step of A from T0 s
+  impulse:AREA[:WIDTH[:T0]] rectangular pulse of the given area (default width: one step)
+  1-cos:DURATION:A[:T0]    1-cos pulse of peak A
+  file:PATH                CSV of time_s,value (header optional), linearly interpolated
+
+EXAMPLES:
+  flexwing simulate --input 5.v --signal chirp:0:25:10 --output 5.v.acc --dt 1e-3 --plot chirp.png
+  flexwing simulate --input 5.phi --signal chirp:10:30:10 --output 5.phi.acc --method newmark
+  flexwing simulate --input 5.v --signal sine:59.4 --duration 1 --output 2.v.acc --output 3.v.acc")]
+pub struct Args {
+    /// Case file (TOML); the built-in paper wing when omitted.
+    case: Option<PathBuf>,
+    /// Input NODE.DOF, repeatable.
+    #[arg(long = "input", value_name = "NODE.DOF", required = true)]
+    inputs: Vec<String>,
+    /// Input signal, one per --input (grammar below).
+    #[arg(long = "signal", value_name = "SIGNAL", required = true)]
+    signals: Vec<String>,
+    /// Output NODE.DOF[.disp|.vel|.acc], repeatable [default: tip.v and tip.phi].
+    #[arg(long = "output", value_name = "NODE.DOF.Q")]
+    outputs: Vec<String>,
+    /// Time step (s).
+    #[arg(long, default_value_t = 1e-3)]
+    dt: f64,
+    /// Duration (s) [default: the signals' natural end, e.g. the chirp's T].
+    #[arg(long)]
+    duration: Option<f64>,
+    #[arg(long, value_enum, default_value_t = Method::Zoh)]
+    method: Method,
+    /// Modal coordinates over the first N modes (zoh/foh only).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// Initial displacement along a mode shape: K[:AMPLITUDE] (mass-normalised mode K, default amplitude 1).
+    #[arg(long, value_name = "K[:A]")]
+    initial_mode: Option<String>,
+    /// Write t_s, inputs and outputs as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Plot inputs and outputs against time (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+}
+
+/// At most this many samples in one run (memory guard: y and u are stored whole).
+const MAX_STEPS: usize = 50_000_000;
+
+pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
+    if let Some(p) = &a.plot {
+        plot::Format::from_path(p)?;
+    }
+    check_outputs(&[&a.csv, &a.plot], opts)?;
+    if !(a.dt > 0.0 && a.dt.is_finite()) {
+        return Err(
+            InputError::new("--dt", format!("time step must be > 0 s, got {}", a.dt)).into(),
+        );
+    }
+    if a.signals.len() != a.inputs.len() {
+        return Err(InputError::new(
+            "--signal",
+            format!("{} signals for {} inputs", a.signals.len(), a.inputs.len()),
+        )
+        .hint("give one --signal per --input, in the same order")
+        .into());
+    }
+    let signals: Vec<Signal> = a
+        .signals
+        .iter()
+        .map(|s| Signal::parse(s, "--signal"))
+        .collect::<Result<_, _>>()?;
+    let duration = match a.duration {
+        Some(d) if d > 0.0 && d.is_finite() => d,
+        Some(d) => {
+            return Err(InputError::new("--duration", format!("must be > 0 s, got {d}")).into());
+        }
+        None => signals
+            .iter()
+            .filter_map(Signal::natural_end_s)
+            .fold(None, |acc: Option<f64>, t| {
+                Some(acc.map_or(t, |x| x.max(t)))
+            })
+            .ok_or_else(|| {
+                Error::from(
+                    InputError::new("--duration", "none of the signals ends by itself")
+                        .hint("give --duration SECONDS"),
+                )
+            })?,
+    };
+    let steps = (duration / a.dt).round() as usize + 1;
+    if steps > MAX_STEPS {
+        return Err(
+            InputError::new("--dt", format!("{steps} steps is more than {MAX_STEPS}"))
+                .hint("use a larger --dt or a shorter --duration")
+                .into(),
+        );
+    }
+    let p = prepare(a.case.as_deref(), &a.inputs, &a.outputs)?;
+    let c = p.damping.viscous("a time simulation")?;
+    let q0 = match &a.initial_mode {
+        None => None,
+        Some(text) => {
+            let (k, amp) = text.split_once(':').unwrap_or((text, "1"));
+            let bad = || {
+                Error::from(InputError::new(
+                    "--initial-mode",
+                    format!("'{text}' is not K[:AMPLITUDE]"),
+                ))
+            };
+            let k: usize = k.parse().map_err(|_| bad())?;
+            let amp: f64 = amp.parse().map_err(|_| bad())?;
+            check_mode_count(k, &p.structure).map_err(|_| {
+                Error::from(InputError::new(
+                    "--initial-mode",
+                    format!("mode {k} does not exist"),
+                ))
+            })?;
+            let modes = modal::solve(&p.structure, Some(k))?;
+            Some(
+                (0..p.structure.len())
+                    .map(|i| amp * modes.shapes()[(i, k - 1)])
+                    .collect::<Vec<f64>>(),
+            )
+        }
+    };
+    let (t, u) = time::sample(&signals, a.dt, steps);
+    let started = std::time::Instant::now();
+    let y = match a.method {
+        Method::Newmark => {
+            if a.modes.is_some() {
+                return Err(
+                    InputError::new("--modes", "Newmark runs in physical coordinates")
+                        .hint("use --method zoh or foh with --modes")
+                        .into(),
+                );
+            }
+            let setup = newmark::NewmarkSetup {
+                structure: &p.structure,
+                damping: c,
+                inputs: &p.inputs,
+                outputs: &p.outputs,
+                dt: a.dt,
+                q0,
+                v0: None,
+            };
+            newmark::run(&setup, &u)?.0
+        }
+        Method::Zoh | Method::Foh => {
+            let coords = match a.modes {
+                Some(n) => {
+                    check_mode_count(n, &p.structure)?;
+                    Coordinates::Modal {
+                        modes: n,
+                        static_correction: false,
+                    }
+                }
+                None => Coordinates::Physical,
+            };
+            let ss = statespace::build(&p.structure, c, &p.inputs, &p.outputs, coords)?;
+            let hold = if a.method == Method::Zoh {
+                Hold::Zoh
+            } else {
+                Hold::Foh
+            };
+            let mut x0 = vec![0.0; ss.n_states()];
+            if let Some(q0) = &q0 {
+                if a.modes.is_some() {
+                    return Err(InputError::new(
+                        "--initial-mode",
+                        "initial conditions are given in physical coordinates",
+                    )
+                    .hint("drop --modes")
+                    .into());
+                }
+                x0[..q0.len()].copy_from_slice(q0);
+            }
+            time::simulate(&ss, a.dt, hold, &u, &x0)
+        }
+    };
+    let elapsed = started.elapsed();
+    let history = TimeHistory {
+        t_s: t,
+        inputs: p.inputs.iter().map(|i| i.label.clone()).collect(),
+        u,
+        outputs: p.outputs.iter().map(|o| o.label.clone()).collect(),
+        y,
+    };
+    if let Some(path) = &a.csv {
+        history.table().write_csv(path, opts.force)?;
+    }
+    if let Some(path) = &a.plot {
+        plot::save(
+            &plot::time_response(&p.model.title, &history),
+            path,
+            opts.force,
+        )?;
+    }
+    println!(
+        "{} — {} steps of {} s ({} s) by {}, {:.3} s",
+        p.model.title,
+        steps,
+        a.dt,
+        duration,
+        match a.method {
+            Method::Zoh => "ZOH",
+            Method::Foh => "FOH",
+            Method::Newmark => "Newmark",
+        },
+        elapsed.as_secs_f64()
+    );
+    for (label, y) in history.outputs.iter().zip(&history.y) {
+        let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        println!(
+            "  {label}: peak |y| = {peak:.6e}, final = {:.6e}",
+            y.last().copied().unwrap_or(0.0)
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,143 @@
+//! Named inputs and outputs: `NODE.DOF` for a generalized force, `NODE.DOF[.disp|.vel|.acc]` for
+//! a response. NODE is the 1-based node number from the root, or `root` / `tip`; DOF is `v`
+//! (force, N), `theta` (moment, N·m) or `phi` (torque, N·m).
+
+use super::{Dof, DofMap};
+use crate::error::InputError;
+use crate::model::{NodeSpec, resolve_node};
+
+/// What an output measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    Disp,
+    Vel,
+    Acc,
+}
+
+impl Quantity {
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Disp => "disp",
+            Quantity::Vel => "vel",
+            Quantity::Acc => "acc",
+        }
+    }
+}
+
+/// A generalized force on one equation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InputChannel {
+    pub label: String,
+    pub eq: usize,
+}
+
+/// A response of one equation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputChannel {
+    pub label: String,
+    pub eq: usize,
+    pub quantity: Quantity,
+}
+
+fn node_dof(
+    text: &str,
+    parts: &[&str],
+    dofs: &DofMap,
+    flag: &str,
+) -> Result<(usize, Dof, String), InputError> {
+    let n_nodes = dofs.node_count();
+    let node = resolve_node(&NodeSpec::Name(parts[0].to_string()), n_nodes)
+        .map_err(|m| InputError::new(flag, format!("'{text}': {m}")))?;
+    let dof = Dof::parse(parts[1]).ok_or_else(|| {
+        InputError::new(flag, format!("'{text}': unknown DoF '{}'", parts[1]))
+            .hint("DoFs are v, theta, phi")
+    })?;
+    Ok((node, dof, format!("{}.{}", node + 1, dof.name())))
+}
+
+fn equation(
+    text: &str,
+    node: usize,
+    dof: Dof,
+    dofs: &DofMap,
+    flag: &str,
+) -> Result<usize, InputError> {
+    dofs.eq(node, dof).ok_or_else(|| {
+        InputError::new(
+            flag,
+            format!(
+                "'{text}': node {} is the clamped root, its DoFs are not free",
+                node + 1
+            ),
+        )
+        .hint("use a node from 2 to the tip")
+    })
+}
+
+/// Parses `NODE.DOF`.
+pub fn parse_input(text: &str, dofs: &DofMap) -> Result<InputChannel, InputError> {
+    let parts: Vec<&str> = text.trim().split('.').collect();
+    if parts.len() != 2 {
+        return Err(
+            InputError::new("--input", format!("'{text}' is not NODE.DOF"))
+                .hint("e.g. 5.v, tip.phi"),
+        );
+    }
+    let (node, dof, label) = node_dof(text, &parts, dofs, "--input")?;
+    Ok(InputChannel {
+        label,
+        eq: equation(text, node, dof, dofs, "--input")?,
+    })
+}
+
+/// Parses `NODE.DOF[.disp|.vel|.acc]` (`disp` when omitted).
+pub fn parse_output(text: &str, dofs: &DofMap) -> Result<OutputChannel, InputError> {
+    let parts: Vec<&str> = text.trim().split('.').collect();
+    if parts.len() != 2 && parts.len() != 3 {
+        return Err(InputError::new(
+            "--output",
+            format!("'{text}' is not NODE.DOF[.disp|.vel|.acc]"),
+        )
+        .hint("e.g. 5.v.acc, tip.phi"));
+    }
+    let (node, dof, base) = node_dof(text, &parts, dofs, "--output")?;
+    let quantity = match parts.get(2).map(|s| s.to_ascii_lowercase()).as_deref() {
+        None | Some("disp") => Quantity::Disp,
+        Some("vel") => Quantity::Vel,
+        Some("acc") => Quantity::Acc,
+        Some(other) => {
+            return Err(InputError::new(
+                "--output",
+                format!("'{text}': unknown quantity '{other}'"),
+            )
+            .hint("use disp, vel or acc"));
+        }
+    };
+    Ok(OutputChannel {
+        label: format!("{base}.{}", quantity.name()),
+        eq: equation(text, node, dof, dofs, "--output")?,
+        quantity,
+    })
+}
+
+/// Parses a list, with the paper's Fig. 11 channels (tip force and tip torque; tip deflection
+/// and tip twist) when the list is empty.
+pub fn parse_inputs(list: &[String], dofs: &DofMap) -> Result<Vec<InputChannel>, InputError> {
+    if list.is_empty() {
+        return ["tip.v", "tip.phi"]
+            .iter()
+            .map(|s| parse_input(s, dofs))
+            .collect();
+    }
+    list.iter().map(|s| parse_input(s, dofs)).collect()
+}
+
+pub fn parse_outputs(list: &[String], dofs: &DofMap) -> Result<Vec<OutputChannel>, InputError> {
+    if list.is_empty() {
+        return ["tip.v", "tip.phi"]
+            .iter()
+            .map(|s| parse_output(s, dofs))
+            .collect();
+    }
+    list.iter().map(|s| parse_output(s, dofs)).collect()
+}

@@ -1,0 +1,258 @@
+//! State-space form of M q̈ + C q̇ + K q = B_f u (paper eq. 18), x = [q; q̇]:
+//!
+//! ```text
+//! ẋ = A x + B u,   A = [0, I; −M⁻¹K, −M⁻¹C],   B = [0; M⁻¹B_f]
+//! y = C x + D u,   disp: [e_i, 0],  vel: [0, e_i],  acc: row i of [−M⁻¹K, −M⁻¹C] with D = (M⁻¹B_f)_i
+//! ```
+//! In modal coordinates q ≈ Φ η over the first N mass-normalised modes:
+//! `A = [0, I; −Ω², −ΦᵀCΦ]`, `B = [0; ΦᵀB_f]`, outputs through the rows Φ_i. The optional static
+//! correction adds the truncated modes' flexibility (K⁻¹ − Φ Ω⁻² Φᵀ)_{i,j} to D of the
+//! displacement outputs, so the static response is exact (modal acceleration method).
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side, c64};
+
+use crate::assembly::{InputChannel, OutputChannel, Quantity, Structure};
+use crate::error::{Error, InputError};
+use crate::modal::{self, Modes};
+
+/// A linear time-invariant system with labelled states, inputs and outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpace {
+    pub a: Mat<f64>,
+    pub b: Mat<f64>,
+    pub c: Mat<f64>,
+    pub d: Mat<f64>,
+    /// Sample time (s); 0 for a continuous-time system.
+    pub dt: f64,
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+}
+
+/// The coordinates of the structural state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Coordinates {
+    /// x = [q; q̇] over all equations.
+    Physical,
+    /// x = [η; η̇] over the first `modes` modes.
+    Modal {
+        modes: usize,
+        static_correction: bool,
+    },
+}
+
+fn selection(n: usize, inputs: &[InputChannel]) -> Mat<f64> {
+    Mat::from_fn(
+        n,
+        inputs.len(),
+        |i, j| if inputs[j].eq == i { 1.0 } else { 0.0 },
+    )
+}
+
+fn mass_solve(s: &Structure, rhs: &Mat<f64>) -> Result<Mat<f64>, Error> {
+    let llt = s
+        .mass()
+        .llt(Side::Lower)
+        .map_err(|_| Error::NotPositiveDefinite {
+            matrix: "mass",
+            free_dofs: s.len(),
+        })?;
+    Ok(llt.solve(rhs))
+}
+
+/// Builds the structural state space with viscous damping `c`.
+pub fn build(
+    s: &Structure,
+    c: &Mat<f64>,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+    coords: Coordinates,
+) -> Result<StateSpace, Error> {
+    match coords {
+        Coordinates::Physical => physical(s, c, inputs, outputs),
+        Coordinates::Modal {
+            modes,
+            static_correction,
+        } => {
+            let m = modal::solve(s, Some(modes))?;
+            modal_form(s, c, &m, inputs, outputs, static_correction)
+        }
+    }
+}
+
+fn physical(
+    s: &Structure,
+    c: &Mat<f64>,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+) -> Result<StateSpace, Error> {
+    let n = s.len();
+    let bf = selection(n, inputs);
+    let minv_k = mass_solve(s, &s.stiffness().to_owned())?;
+    let minv_c = mass_solve(s, c)?;
+    let minv_b = mass_solve(s, &bf)?;
+    let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -minv_k[(i, j)];
+            a[(n + i, n + j)] = -minv_c[(i, j)];
+        }
+    }
+    let b = Mat::from_fn(2 * n, inputs.len(), |i, j| {
+        if i < n { 0.0 } else { minv_b[(i - n, j)] }
+    });
+    let (nu, ny) = (inputs.len(), outputs.len());
+    let mut cm = Mat::<f64>::zeros(ny, 2 * n);
+    let mut d = Mat::<f64>::zeros(ny, nu);
+    for (r, o) in outputs.iter().enumerate() {
+        match o.quantity {
+            Quantity::Disp => cm[(r, o.eq)] = 1.0,
+            Quantity::Vel => cm[(r, n + o.eq)] = 1.0,
+            Quantity::Acc => {
+                for j in 0..2 * n {
+                    cm[(r, j)] = a[(n + o.eq, j)];
+                }
+                for j in 0..nu {
+                    d[(r, j)] = minv_b[(o.eq, j)];
+                }
+            }
+        }
+    }
+    let mut states: Vec<String> = (0..n).map(|i| format!("q:{}", s.dofs.label(i))).collect();
+    states.extend((0..n).map(|i| format!("qdot:{}", s.dofs.label(i))));
+    Ok(StateSpace {
+        a,
+        b,
+        c: cm,
+        d,
+        dt: 0.0,
+        states,
+        inputs: labels_in(inputs),
+        outputs: labels_out(outputs),
+    })
+}
+
+fn labels_in(inputs: &[InputChannel]) -> Vec<String> {
+    inputs.iter().map(|i| i.label.clone()).collect()
+}
+fn labels_out(outputs: &[OutputChannel]) -> Vec<String> {
+    outputs.iter().map(|o| o.label.clone()).collect()
+}
+
+/// Modal state space over the given modes.
+pub fn modal_form(
+    s: &Structure,
+    c: &Mat<f64>,
+    modes: &Modes,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+    static_correction: bool,
+) -> Result<StateSpace, Error> {
+    let (n, nm) = (s.len(), modes.len());
+    let phi = modes.shapes();
+    let bf = selection(n, inputs);
+    let cm_modal = phi.transpose() * c * phi;
+    let gb = phi.transpose() * &bf;
+    let mut a = Mat::<f64>::zeros(2 * nm, 2 * nm);
+    for i in 0..nm {
+        a[(i, nm + i)] = 1.0;
+        a[(nm + i, i)] = -modes.omega_rad_s[i].powi(2);
+        for j in 0..nm {
+            a[(nm + i, nm + j)] = -cm_modal[(i, j)];
+        }
+    }
+    let (nu, ny) = (inputs.len(), outputs.len());
+    let b = Mat::from_fn(
+        2 * nm,
+        nu,
+        |i, j| if i < nm { 0.0 } else { gb[(i - nm, j)] },
+    );
+    let mut cm = Mat::<f64>::zeros(ny, 2 * nm);
+    let mut d = Mat::<f64>::zeros(ny, nu);
+    let residual_flex = if static_correction && outputs.iter().any(|o| o.quantity == Quantity::Disp)
+    {
+        let llt = s
+            .stiffness()
+            .llt(Side::Lower)
+            .map_err(|_| Error::NotPositiveDefinite {
+                matrix: "stiffness",
+                free_dofs: n,
+            })?;
+        let kinv_b = llt.solve(&bf);
+        // (K⁻¹ − Φ Ω⁻² Φᵀ) B_f
+        let scaled = Mat::from_fn(n, nm, |i, j| phi[(i, j)] / modes.omega_rad_s[j].powi(2));
+        Some(&kinv_b - &scaled * &gb)
+    } else {
+        None
+    };
+    for (r, o) in outputs.iter().enumerate() {
+        let row = phi.row(o.eq);
+        match o.quantity {
+            Quantity::Disp => {
+                for j in 0..nm {
+                    cm[(r, j)] = row[j];
+                }
+                if let Some(rf) = &residual_flex {
+                    for j in 0..nu {
+                        d[(r, j)] = rf[(o.eq, j)];
+                    }
+                }
+            }
+            Quantity::Vel => {
+                for j in 0..nm {
+                    cm[(r, nm + j)] = row[j];
+                }
+            }
+            Quantity::Acc => {
+                for j in 0..2 * nm {
+                    cm[(r, j)] = (0..nm).map(|k| row[k] * a[(nm + k, j)]).sum();
+                }
+                for j in 0..nu {
+                    d[(r, j)] = (0..nm).map(|k| row[k] * gb[(k, j)]).sum();
+                }
+            }
+        }
+    }
+    let mut states: Vec<String> = (0..nm)
+        .map(|i| format!("eta{}:{}", i + 1, modes.names[i]))
+        .collect();
+    states.extend((0..nm).map(|i| format!("etadot{}:{}", i + 1, modes.names[i])));
+    Ok(StateSpace {
+        a,
+        b,
+        c: cm,
+        d,
+        dt: 0.0,
+        states,
+        inputs: labels_in(inputs),
+        outputs: labels_out(outputs),
+    })
+}
+
+impl StateSpace {
+    pub fn n_states(&self) -> usize {
+        self.a.nrows()
+    }
+    /// Eigenvalues of A (continuous: rad/s; discrete: multipliers).
+    pub fn poles(&self) -> Result<Vec<c64>, Error> {
+        self.a.eigenvalues().map_err(|_| Error::NoConvergence {
+            what: "eigenvalues of A".into(),
+        })
+    }
+    /// Validates that a continuous system is asked for.
+    pub fn require_continuous(&self, what: &str) -> Result<(), Error> {
+        if self.dt != 0.0 {
+            return Err(InputError::new(
+                "",
+                format!(
+                    "{what} needs a continuous-time system, this one has dt = {} s",
+                    self.dt
+                ),
+            )
+            .into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,184 @@
+//! Time simulation: exact discretization of a state space (zero- and first-order hold) and
+//! Newmark-β on the second-order form.
+//!
+//! - ZOH: x_{k+1} = Φ x_k + Γ₁ u_k, exact when u is constant over each step.
+//! - FOH (triangle hold): x_{k+1} = Φ x_k + (Γ₁ − Γ₂) u_k + Γ₂ u_{k+1}, exact when u is linear
+//!   between samples. Written as a standard system with ξ = x − Γ₂u:
+//!   ξ_{k+1} = Φ ξ_k + (Φ Γ₂ + Γ₁ − Γ₂) u_k, y_k = C ξ_k + (D + C Γ₂) u_k.
+//!
+//! Φ, Γ₁, Γ₂ come from one block exponential (Van Loan 1978):
+//! `exp([[A, B, 0], [0, 0, I/T], [0, 0, 0]]·T) = [[Φ, Γ₁, Γ₂], [0, I, I], [0, 0, I]]`.
+
+pub mod expm;
+pub mod newmark;
+pub mod signal;
+
+pub use expm::expm;
+pub use signal::Signal;
+
+use faer::Mat;
+
+use crate::statespace::StateSpace;
+
+/// How the input is held between samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Hold {
+    Zoh,
+    Foh,
+}
+
+/// The discrete-time system with sample time `dt` (s); labels are kept. For FOH the state is
+/// ξ = x − Γ₂u (module doc).
+pub fn discretize(ss: &StateSpace, dt: f64, hold: Hold) -> StateSpace {
+    discretize_blocks(ss, dt, hold).0
+}
+
+/// Simulates a continuous system from state `x0` over inputs sampled every `dt`,
+/// `u[input][k]`; returns `y[output][k]`. Exact for piecewise-constant (ZOH) or piecewise-linear
+/// (FOH) inputs.
+pub fn simulate(ss: &StateSpace, dt: f64, hold: Hold, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>> {
+    let (sd, gamma2) = discretize_blocks(ss, dt, hold);
+    let xi0: Vec<f64> = match &gamma2 {
+        Some(g2) => (0..x0.len())
+            .map(|i| {
+                x0[i]
+                    - (0..u.len())
+                        .map(|j| g2[(i, j)] * u[j].first().copied().unwrap_or(0.0))
+                        .sum::<f64>()
+            })
+            .collect(),
+        None => x0.to_vec(),
+    };
+    run_discrete(&sd, u, &xi0)
+}
+
+/// The discrete system and, for FOH, Γ₂.
+fn discretize_blocks(ss: &StateSpace, dt: f64, hold: Hold) -> (StateSpace, Option<Mat<f64>>) {
+    let (n, m) = (ss.a.nrows(), ss.b.ncols());
+    let size = match hold {
+        Hold::Zoh => n + m,
+        Hold::Foh => n + 2 * m,
+    };
+    let mut big = Mat::<f64>::zeros(size, size);
+    for i in 0..n {
+        for j in 0..n {
+            big[(i, j)] = ss.a[(i, j)] * dt;
+        }
+        for j in 0..m {
+            big[(i, n + j)] = ss.b[(i, j)] * dt;
+        }
+    }
+    if hold == Hold::Foh {
+        for j in 0..m {
+            big[(n + j, n + m + j)] = 1.0; // (I/T)·T
+        }
+    }
+    let e = expm(&big);
+    let phi = e.submatrix(0, 0, n, n).to_owned();
+    let g1 = e.submatrix(0, n, n, m).to_owned();
+    let (b, d, gamma2) = match hold {
+        Hold::Zoh => (g1, ss.d.clone(), None),
+        Hold::Foh => {
+            let g2 = e.submatrix(0, n + m, n, m).to_owned();
+            let b = &phi * &g2 + &g1 - &g2;
+            let d = &ss.d + &ss.c * &g2;
+            (b, d, Some(g2))
+        }
+    };
+    let sd = StateSpace {
+        a: phi,
+        b,
+        c: ss.c.clone(),
+        d,
+        dt,
+        states: ss.states.clone(),
+        inputs: ss.inputs.clone(),
+        outputs: ss.outputs.clone(),
+    };
+    (sd, gamma2)
+}
+
+/// Sampled input and output histories.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeHistory {
+    pub t_s: Vec<f64>,
+    pub inputs: Vec<String>,
+    /// u[input][sample]
+    pub u: Vec<Vec<f64>>,
+    pub outputs: Vec<String>,
+    /// y[output][sample]
+    pub y: Vec<Vec<f64>>,
+}
+
+impl TimeHistory {
+    /// CSV table: `t_s`, one column per input label, one per output label.
+    pub fn table(&self) -> crate::io::Table {
+        let mut headers = vec!["t_s".to_string()];
+        headers.extend(self.inputs.iter().map(|s| format!("u:{s}")));
+        headers.extend(self.outputs.iter().map(|s| format!("y:{s}")));
+        let mut t = crate::io::Table {
+            headers,
+            rows: Vec::with_capacity(self.t_s.len()),
+        };
+        for k in 0..self.t_s.len() {
+            let mut row = vec![format!("{}", self.t_s[k])];
+            row.extend(self.u.iter().map(|u| format!("{:e}", u[k])));
+            row.extend(self.y.iter().map(|y| format!("{:e}", y[k])));
+            t.rows.push(row);
+        }
+        t
+    }
+}
+
+/// Samples `signals` (one per input) at t_k = k·dt, k = 0..steps.
+pub fn sample(signals: &[Signal], dt: f64, steps: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let t: Vec<f64> = (0..steps).map(|k| k as f64 * dt).collect();
+    let u = signals
+        .iter()
+        .map(|s| t.iter().map(|&tk| s.value(tk, dt)).collect())
+        .collect();
+    (t, u)
+}
+
+/// Runs a discrete system (from [`discretize`]) over sampled inputs `u[input][k]` from its
+/// state `x0` (for FOH that is ξ₀ = x₀ − Γ₂u₀; [`simulate`] takes care of it). Returns
+/// y[output][k]. Row-major kernels: (n² + n·m + p·n + p·m) multiply–adds a step.
+pub fn run_discrete(sd: &StateSpace, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>> {
+    let (n, m, p) = (sd.a.nrows(), sd.b.ncols(), sd.c.nrows());
+    let steps = u.first().map_or(0, |v| v.len());
+    let row_major = |a: &Mat<f64>| -> Vec<f64> {
+        (0..a.nrows())
+            .flat_map(|i| (0..a.ncols()).map(move |j| a[(i, j)]))
+            .collect()
+    };
+    let (ad, bd, cd, dd) = (
+        row_major(&sd.a),
+        row_major(&sd.b),
+        row_major(&sd.c),
+        row_major(&sd.d),
+    );
+    let mut x = x0.to_vec();
+    let mut xn = vec![0.0; n];
+    let mut uk = vec![0.0; m];
+    let mut y = vec![Vec::with_capacity(steps); p];
+    for k in 0..steps {
+        for (j, uj) in uk.iter_mut().enumerate() {
+            *uj = u[j][k];
+        }
+        for (r, yr) in y.iter_mut().enumerate() {
+            let c = &cd[r * n..(r + 1) * n];
+            let d = &dd[r * m..(r + 1) * m];
+            yr.push(dot(c, &x) + dot(d, &uk));
+        }
+        for (i, xi) in xn.iter_mut().enumerate() {
+            *xi = dot(&ad[i * n..(i + 1) * n], &x) + dot(&bd[i * m..(i + 1) * m], &uk);
+        }
+        std::mem::swap(&mut x, &mut xn);
+    }
+    y
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
