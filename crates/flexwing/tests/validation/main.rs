@@ -2,9 +2,12 @@
 //! its source; regression numbers live elsewhere and are labelled as such.
 
 mod cantilever;
+mod damping;
+mod frf;
 mod goland;
 mod paper_table2;
 mod solver;
+mod time;
 
 use std::path::PathBuf;
 
