@@ -19,7 +19,7 @@ pub struct Args {
     outputs: Vec<String>,
     /// Frequency grid in rad/s: START:STOP:POINTS[:log|:lin]
     /// [default: ω₁/10 to 1.5·ω₈ (or the highest mode), 2000 log points].
-    #[arg(long, value_name = "GRID")]
+    #[arg(long, value_name = "GRID", allow_hyphen_values = true)]
     omega: Option<String>,
     /// Modal superposition over the first N modes (direct solve when omitted).
     #[arg(long)]

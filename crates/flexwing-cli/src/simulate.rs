@@ -43,10 +43,10 @@ pub struct Args {
     #[arg(long = "output", value_name = "NODE.DOF.Q")]
     outputs: Vec<String>,
     /// Time step (s).
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
     dt: f64,
     /// Duration (s) [default: the signals' natural end, e.g. the chirp's T].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     duration: Option<f64>,
     #[arg(long, value_enum, default_value_t = Method::Zoh)]
     method: Method,

@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long)]
     static_correction: bool,
     /// Discretize with this sample time (s) by zero-order hold.
-    #[arg(long, value_name = "DT")]
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
     discrete: Option<f64>,
     /// Output file: .json, .npz or .mat.
     #[arg(long, value_name = "FILE")]

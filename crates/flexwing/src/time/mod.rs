@@ -114,8 +114,8 @@ impl TimeHistory {
     /// CSV table: `t_s`, one column per input label, one per output label.
     pub fn table(&self) -> crate::io::Table {
         let mut headers = vec!["t_s".to_string()];
-        headers.extend(self.inputs.iter().map(|s| format!("u:{s}")));
-        headers.extend(self.outputs.iter().map(|s| format!("y:{s}")));
+        headers.extend(self.inputs.iter().cloned());
+        headers.extend(self.outputs.iter().cloned());
         let mut t = crate::io::Table {
             headers,
             rows: Vec::with_capacity(self.t_s.len()),

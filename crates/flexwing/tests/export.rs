@@ -1,0 +1,79 @@
+//! Export round trip: the .json, .npz and .mat forms of a state space, read back by numpy and
+//! scipy.io.loadmat, hold identical A, B, C, D and labels. Needs python3 with numpy and scipy
+//! (CI installs them); when they are missing the test fails under CI and is skipped elsewhere.
+
+use std::process::Command;
+
+use flexwing::assembly::{assemble, channels, damping_matrix};
+use flexwing::io::write_state_space;
+use flexwing::model::Model;
+use flexwing::statespace::{self, Coordinates};
+use flexwing::time::{Hold, discretize};
+
+fn python_has_scipy() -> bool {
+    Command::new("python3")
+        .args(["-c", "import numpy, scipy"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false)
+}
+
+#[test]
+fn npz_and_mat_round_trip_through_numpy_and_scipy() {
+    if !python_has_scipy() {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must install numpy and scipy for the export round trip"
+        );
+        eprintln!("skipped: python3 with numpy and scipy not found");
+        return;
+    }
+    let model = Model::paper_wing();
+    let s = assemble(&model);
+    let c = damping_matrix(&s, &model.damping).unwrap();
+    let inp = channels::parse_inputs(&["5.v".into(), "5.phi".into()], &s.dofs).unwrap();
+    let out = channels::parse_outputs(
+        &["5.v.acc".into(), "3.phi".into(), "tip.theta.vel".into()],
+        &s.dofs,
+    )
+    .unwrap();
+    let continuous = statespace::build(
+        &s,
+        c.viscous("export").unwrap(),
+        &inp,
+        &out,
+        Coordinates::Physical,
+    )
+    .unwrap();
+    let modal = statespace::build(
+        &s,
+        c.viscous("export").unwrap(),
+        &inp,
+        &out,
+        Coordinates::Modal {
+            modes: 6,
+            static_correction: true,
+        },
+    )
+    .unwrap();
+    let discrete = discretize(&continuous, 1e-3, Hold::Zoh);
+    for ss in [continuous, modal, discrete] {
+        let dir = tempfile::tempdir().unwrap();
+        for ext in ["json", "npz", "mat"] {
+            write_state_space(&ss, &dir.path().join(format!("ss.{ext}")), false).unwrap();
+        }
+        let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/check_export.py");
+        let o = Command::new("python3")
+            .arg(script)
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        eprint!("{}", String::from_utf8_lossy(&o.stdout));
+    }
+}
