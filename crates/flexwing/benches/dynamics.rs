@@ -30,9 +30,25 @@ fn zoh_1e6_steps_24_states(bencher: divan::Bencher) {
     let c = damping_matrix(&s, &model.damping).unwrap();
     let inp = channels::parse_inputs(&["5.v".into()], &s.dofs).unwrap();
     let out = channels::parse_outputs(&["5.v.acc".into()], &s.dofs).unwrap();
-    let ss = statespace::build(&s, c.viscous("bench").unwrap(), &inp, &out, Coordinates::Physical).unwrap();
+    let ss = statespace::build(
+        &s,
+        c.viscous("bench").unwrap(),
+        &inp,
+        &out,
+        Coordinates::Physical,
+    )
+    .unwrap();
     let sd = time::discretize(&ss, 1e-3, Hold::Zoh);
-    let (_, u) = time::sample(&[Signal::Chirp { f0_hz: 0.0, f1_hz: 25.0, t_s: 1000.0, amplitude: 1.0 }], 1e-3, 1_000_000);
+    let (_, u) = time::sample(
+        &[Signal::Chirp {
+            f0_hz: 0.0,
+            f1_hz: 25.0,
+            t_s: 1000.0,
+            amplitude: 1.0,
+        }],
+        1e-3,
+        1_000_000,
+    );
     let x0 = vec![0.0; 24];
     bencher.bench(|| time::run_discrete(&sd, &u, &x0));
 }
@@ -46,7 +62,24 @@ fn newmark_1e4_steps_1000_elements(bencher: divan::Bencher) {
     let c = damping_matrix(&s, &model.damping).unwrap();
     let inp = channels::parse_inputs(&["tip.v".into()], &s.dofs).unwrap();
     let out = channels::parse_outputs(&["tip.v.acc".into()], &s.dofs).unwrap();
-    let (_, u) = time::sample(&[Signal::Chirp { f0_hz: 0.0, f1_hz: 25.0, t_s: 10.0, amplitude: 1.0 }], 1e-3, 10_000);
-    let setup = newmark::NewmarkSetup { structure: &s, damping: c.viscous("bench").unwrap(), inputs: &inp, outputs: &out, dt: 1e-3, q0: None, v0: None };
+    let (_, u) = time::sample(
+        &[Signal::Chirp {
+            f0_hz: 0.0,
+            f1_hz: 25.0,
+            t_s: 10.0,
+            amplitude: 1.0,
+        }],
+        1e-3,
+        10_000,
+    );
+    let setup = newmark::NewmarkSetup {
+        structure: &s,
+        damping: c.viscous("bench").unwrap(),
+        inputs: &inp,
+        outputs: &out,
+        dt: 1e-3,
+        q0: None,
+        v0: None,
+    };
     bencher.bench(|| newmark::run(&setup, &u).unwrap());
 }
