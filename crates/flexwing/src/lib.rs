@@ -22,6 +22,7 @@
 //! - [`statespace`]: (A, B, C, D) with labelled states, inputs and outputs;
 //! - [`io`], [`plot`]: writers and figures; they consume result types only.
 
+pub mod aero;
 pub mod assembly;
 pub mod element;
 pub mod error;

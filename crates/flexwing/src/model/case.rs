@@ -23,6 +23,29 @@ pub struct Case {
     pub support: SupportSpec,
     #[serde(default)]
     pub damping: DampingSpec,
+    /// Flight condition for aeroelastic analyses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aero: Option<AeroSpec>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroSpec {
+    /// Air density (kg/m³); or give `altitude`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Geometric altitude in the ISA standard atmosphere (m), when `density` is not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude: Option<f64>,
+    /// Lowest speed of the flutter sweep (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_min: Option<f64>,
+    /// Highest speed of the flutter sweep (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_max: Option<f64>,
+    /// Number of speeds of the sweep.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_count: Option<i64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
@@ -57,6 +80,15 @@ pub struct SegmentSpec {
     /// Centre-of-gravity offset aft of the elastic axis (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cg_offset: Option<f64>,
+    /// Aerodynamic chord (m); a segment without chord carries no aerodynamic load.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chord: Option<f64>,
+    /// Elastic-axis position as a fraction of the chord from the leading edge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elastic_axis: Option<f64>,
+    /// Lift-curve slope (1/rad), default 2π.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lift_slope: Option<f64>,
     /// Rectangular cross-section from which EI, GJ, m and j may be derived.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub section: Option<SectionSpec>,

@@ -8,7 +8,8 @@ pub mod case;
 use std::path::Path;
 
 pub use case::{
-    Case, DampingSpec, NodeSpec, PointMassSpec, SectionSpec, SegmentSpec, SupportSpec, ZetaSpec,
+    AeroSpec, Case, DampingSpec, NodeSpec, PointMassSpec, SectionSpec, SegmentSpec, SupportSpec,
+    ZetaSpec,
 };
 
 use crate::error::{Error, InputError};
@@ -35,12 +36,43 @@ impl SectionProps {
     }
 }
 
+/// Strip aerodynamics of a segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StripAero {
+    pub chord_m: f64,
+    /// Elastic axis, fraction of chord from the leading edge.
+    pub elastic_axis: f64,
+    /// Lift-curve slope (1/rad).
+    pub lift_slope: f64,
+}
+
+impl StripAero {
+    /// Semichord b (m).
+    pub fn semichord_m(&self) -> f64 {
+        0.5 * self.chord_m
+    }
+    /// Theodorsen's a: elastic-axis position in semichords aft of mid-chord.
+    pub fn a(&self) -> f64 {
+        2.0 * self.elastic_axis - 1.0
+    }
+}
+
+/// Flight condition and default speed sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flight {
+    pub density_kg_m3: f64,
+    pub speed_min_m_s: f64,
+    pub speed_max_m_s: f64,
+    pub speed_count: usize,
+}
+
 /// A validated segment: `elements` equal elements of `length_m / elements`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
     pub length_m: f64,
     pub elements: usize,
     pub props: SectionProps,
+    pub aero: Option<StripAero>,
 }
 
 /// One beam element between nodes `index` and `index + 1`.
@@ -108,6 +140,7 @@ pub struct Model {
     pub point_masses: Vec<PointMass>,
     pub support: Support,
     pub damping: Damping,
+    pub flight: Option<Flight>,
 }
 
 impl Model {
@@ -200,6 +233,7 @@ impl Model {
             }
         };
         let damping = validate_damping(&case.damping)?;
+        let flight = case.aero.as_ref().map(validate_flight).transpose()?;
         Ok(Model {
             title: case.title.clone().unwrap_or_else(|| "untitled wing".into()),
             description: case.description.clone().unwrap_or_default(),
@@ -209,6 +243,7 @@ impl Model {
             point_masses,
             support,
             damping,
+            flight,
         })
     }
 
@@ -245,7 +280,79 @@ pub fn paper_wing_case() -> Case {
         point_masses: vec![],
         support: SupportSpec::Clamped,
         damping: DampingSpec::Rayleigh { a0: 1e-4, a1: 1e-4 },
+        aero: None,
     }
+}
+
+/// Density of the ISA standard atmosphere (kg/m³) at a geometric altitude (m), 0 to 20 km:
+/// troposphere T = 288.15 − 0.0065 h, isothermal 216.65 K above 11 km.
+pub fn isa_density(altitude_m: f64) -> f64 {
+    const R: f64 = 287.053;
+    const G0: f64 = 9.80665;
+    let (t0, p0, lapse) = (288.15, 101_325.0, 0.0065);
+    if altitude_m <= 11_000.0 {
+        let t = t0 - lapse * altitude_m;
+        let p = p0 * (t / t0).powf(G0 / (lapse * R));
+        p / (R * t)
+    } else {
+        let t11 = t0 - lapse * 11_000.0;
+        let p11 = p0 * (t11 / t0).powf(G0 / (lapse * R));
+        let p = p11 * (-G0 * (altitude_m - 11_000.0) / (R * t11)).exp();
+        p / (R * t11)
+    }
+}
+
+fn validate_flight(a: &AeroSpec) -> Result<Flight, InputError> {
+    let density_kg_m3 = match (a.density, a.altitude) {
+        (Some(_), Some(_)) => {
+            return Err(InputError::new(
+                "aero.altitude",
+                "give density or altitude, not both",
+            ));
+        }
+        (Some(r), None) => {
+            finite(r, "aero.density", "kg/m³")?;
+            if r < 0.0 {
+                return Err(InputError::new(
+                    "aero.density",
+                    format!("must be >= 0, got {r} kg/m³"),
+                ));
+            }
+            r
+        }
+        (None, Some(h)) => {
+            finite(h, "aero.altitude", "m")?;
+            if !(-500.0..=20_000.0).contains(&h) {
+                return Err(InputError::new(
+                    "aero.altitude",
+                    format!("must be within -500..20000 m (ISA model), got {h} m"),
+                ));
+            }
+            isa_density(h)
+        }
+        (None, None) => 1.225,
+    };
+    let speed_min_m_s = positive(a.speed_min.unwrap_or(10.0), "aero.speed_min", "m/s")?;
+    let speed_max_m_s = positive(a.speed_max.unwrap_or(300.0), "aero.speed_max", "m/s")?;
+    if speed_max_m_s <= speed_min_m_s {
+        return Err(InputError::new(
+            "aero.speed_max",
+            format!("speed range {speed_min_m_s}..{speed_max_m_s} m/s is empty or reversed"),
+        ));
+    }
+    let n = a.speed_count.unwrap_or(100);
+    if !(2..=1_000_000).contains(&n) {
+        return Err(InputError::new(
+            "aero.speed_count",
+            format!("must be 2..=1000000, got {n}"),
+        ));
+    }
+    Ok(Flight {
+        density_kg_m3,
+        speed_min_m_s,
+        speed_max_m_s,
+        speed_count: n as usize,
+    })
 }
 
 fn finite(v: f64, field: &str, unit: &str) -> Result<f64, InputError> {
@@ -399,6 +506,44 @@ fn validate_segment(s: &SegmentSpec, f: &str) -> Result<Segment, InputError> {
             ));
         }
     };
+    let aero = match (s.chord, s.elastic_axis, s.lift_slope) {
+        (None, None, None) => None,
+        (None, _, _) => {
+            return Err(InputError::new(
+                format!("{f}.chord"),
+                "missing: elastic_axis or lift_slope given without a chord (m)",
+            ));
+        }
+        (Some(c), ea, slope) => {
+            let chord_m = positive(c, &format!("{f}.chord"), "m")?;
+            let elastic_axis = finite(ea.unwrap_or(0.5), &format!("{f}.elastic_axis"), "")?;
+            if !(elastic_axis > 0.0 && elastic_axis < 1.0) {
+                return Err(InputError::new(
+                    format!("{f}.elastic_axis"),
+                    format!("must lie inside the chord (0 < x/c < 1), got {elastic_axis}"),
+                ));
+            }
+            let cg = elastic_axis + cg_offset_m / chord_m;
+            if !(0.0..=1.0).contains(&cg) {
+                return Err(InputError::new(
+                    format!("{f}.cg_offset"),
+                    format!(
+                        "puts the CG at {cg:.3} chords from the leading edge, outside the chord"
+                    ),
+                ));
+            }
+            let lift_slope = positive(
+                slope.unwrap_or(2.0 * std::f64::consts::PI),
+                &format!("{f}.lift_slope"),
+                "1/rad",
+            )?;
+            Some(StripAero {
+                chord_m,
+                elastic_axis,
+                lift_slope,
+            })
+        }
+    };
     Ok(Segment {
         length_m,
         elements: s.elements as usize,
@@ -409,6 +554,7 @@ fn validate_segment(s: &SegmentSpec, f: &str) -> Result<Segment, InputError> {
             j,
             cg_offset_m,
         },
+        aero,
     })
 }
 

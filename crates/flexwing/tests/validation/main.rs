@@ -3,6 +3,7 @@
 
 mod cantilever;
 mod damping;
+mod flutter;
 mod frf;
 mod goland;
 mod paper_table2;

@@ -1,0 +1,403 @@
+//! Flutter and divergence in modal coordinates q = Φη (mass-normalised, so M̂ = I, K̂ = Ω²).
+//!
+//! **p-k** (Hassig 1971): for each branch and speed, iterate on ω until it matches the
+//! imaginary part of the chosen root p of
+//! `[p² I + p (Ĉ_s + A_I(ω)/ω) + Ω² + A_R(ω)] η = 0`, A = A_R + i A_I the aerodynamic operator at
+//! the current ω (|Δω| ≤ 1e-10 ω). Roots are followed from speed to speed by eigenvector
+//! continuity (complex MAC with the previous speed's vector), so branches keep their identity
+//! where frequencies cross. Damping ratio ζ = −Re p / |p|; **negative ζ = unstable**.
+//!
+//! **k** (V-g): at each reduced frequency k, harmonic motion needs the artificial structural
+//! damping g of `(1 + i g) Ω² η = ω² (I − Â(k)) η` with A(iω) = ω² Â(k); g > 0 means unstable.
+//! Reported as ζ = −g/2 so both methods share the sign convention.
+//!
+//! **Divergence**: the static problem `(K + ρU² K̂_s) η = 0`, K̂_s the steady aerodynamic
+//! stiffness per ρU², gives U_D = 1/√(ρ μ_max), μ the largest real eigenvalue of −K⁻¹K̂_s.
+
+use faer::{Mat, c64};
+
+use super::strip::AeroModel;
+use crate::error::Error;
+use crate::modal::Modes;
+
+/// One root followed across speed.
+#[derive(Debug, Clone)]
+pub struct Branch {
+    /// Index of the structural mode the branch starts from (0-based).
+    pub mode: usize,
+    pub label: String,
+    pub speed_m_s: Vec<f64>,
+    pub omega_rad_s: Vec<f64>,
+    /// Damping ratio ζ (negative = unstable).
+    pub damping: Vec<f64>,
+    /// Reduced frequency k = ω b_ref / U.
+    pub k: Vec<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlutterPoint {
+    pub speed_m_s: f64,
+    pub omega_rad_s: f64,
+    pub k: f64,
+    pub branch: usize,
+    pub label: String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    Pk,
+    K,
+}
+
+/// The modal flutter problem.
+pub struct FlutterProblem<'a> {
+    pub aero: &'a AeroModel,
+    pub modes: &'a Modes,
+    /// Modal viscous damping Φᵀ C Φ (zeros when undamped).
+    pub damping: Mat<f64>,
+    /// Hysteretic structural damping g (k method; p-k treats it as g·Ω²/ω damping).
+    pub g: f64,
+    pub rho: f64,
+}
+
+/// State of one root: frequency and eigenvector (displacement part).
+#[derive(Clone)]
+struct Root {
+    omega: f64,
+    zeta: f64,
+    vec: Vec<c64>,
+}
+
+fn mac(a: &[c64], b: &[c64]) -> f64 {
+    let ab: c64 = a.iter().zip(b).map(|(x, y)| x.conj() * y).sum();
+    let aa: f64 = a.iter().map(|x| x.norm_sqr()).sum();
+    let bb: f64 = b.iter().map(|x| x.norm_sqr()).sum();
+    ab.norm_sqr() / (aa * bb)
+}
+
+impl FlutterProblem<'_> {
+    fn n(&self) -> usize {
+        self.modes.len()
+    }
+
+    /// Roots p (Im p > 0) and their displacement eigenvectors of the p-k matrix at (U, ω).
+    fn pk_roots(&self, u: f64, omega: f64) -> Result<Vec<(c64, Vec<c64>)>, Error> {
+        let n = self.n();
+        let a = self.aero.evaluate(self.rho, u, omega);
+        let w = omega.max(1e-9);
+        let mut sys = Mat::<f64>::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            sys[(i, n + i)] = 1.0;
+            for j in 0..n {
+                let kstr = if i == j {
+                    self.modes.omega_rad_s[i].powi(2)
+                } else {
+                    0.0
+                };
+                sys[(n + i, j)] = -(kstr + a[(i, j)].re);
+                sys[(n + i, n + j)] =
+                    -(self.damping[(i, j)] + a[(i, j)].im / w + self.g * kstr / w);
+            }
+        }
+        let evd = sys.eigen().map_err(|_| Error::NoConvergence {
+            what: "p-k eigenvalues".into(),
+        })?;
+        let (s, v) = (evd.S(), evd.U());
+        Ok((0..2 * n)
+            .filter(|&i| s[i].im > 0.0)
+            .map(|i| (s[i], (0..n).map(|r| v[(r, i)]).collect()))
+            .collect())
+    }
+
+    /// Converges one branch at speed `u` from a previous root.
+    fn pk_solve(&self, u: f64, prev: &Root) -> Result<Root, Error> {
+        let mut omega = prev.omega;
+        let mut best = prev.clone();
+        for _ in 0..100 {
+            let roots = self.pk_roots(u, omega)?;
+            let Some((p, vec)) = roots.into_iter().max_by(|a, b| {
+                let sa = mac(&a.1, &prev.vec) - 1e-3 * ((a.0.im - omega) / omega.max(1.0)).abs();
+                let sb = mac(&b.1, &prev.vec) - 1e-3 * ((b.0.im - omega) / omega.max(1.0)).abs();
+                sa.total_cmp(&sb)
+            }) else {
+                break;
+            };
+            let new = p.im;
+            best = Root {
+                omega: new,
+                zeta: -p.re / p.norm(),
+                vec,
+            };
+            if (new - omega).abs() <= 1e-10 * omega.max(1e-6) {
+                return Ok(best);
+            }
+            omega = new;
+        }
+        Ok(best)
+    }
+
+    fn start(&self, mode: usize) -> Root {
+        let n = self.n();
+        Root {
+            omega: self.modes.omega_rad_s[mode],
+            zeta: 0.0,
+            vec: (0..n)
+                .map(|i| c64::new(if i == mode { 1.0 } else { 0.0 }, 0.0))
+                .collect(),
+        }
+    }
+
+    /// p-k sweep over `speeds` (ascending) for every mode branch; flutter points refined to
+    /// `tol_m_s`.
+    pub fn pk(
+        &self,
+        speeds: &[f64],
+        tol_m_s: f64,
+    ) -> Result<(Vec<Branch>, Vec<FlutterPoint>), Error> {
+        let mut branches = Vec::new();
+        let mut points = Vec::new();
+        for mode in 0..self.n() {
+            let mut b = Branch {
+                mode,
+                label: format!(
+                    "{} {}",
+                    self.modes.names[mode],
+                    self.modes.labels[mode].as_str()
+                ),
+                speed_m_s: vec![],
+                omega_rad_s: vec![],
+                damping: vec![],
+                k: vec![],
+            };
+            let mut prev = self.start(mode);
+            let mut prev_u = 0.0;
+            for &u in speeds {
+                let root = self.pk_solve(u, &prev)?;
+                if let Some(last) = b.damping.last()
+                    && *last >= 0.0
+                    && root.zeta < 0.0
+                {
+                    points.push(self.refine(mode, &b.label, prev_u, u, &prev, tol_m_s)?);
+                }
+                b.speed_m_s.push(u);
+                b.omega_rad_s.push(root.omega);
+                b.damping.push(root.zeta);
+                b.k.push(root.omega * self.aero.b_ref_m / u);
+                prev = root;
+                prev_u = u;
+            }
+            branches.push(b);
+        }
+        points.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
+        Ok((branches, points))
+    }
+
+    /// Bisection on speed between a stable `lo` and an unstable `hi`.
+    fn refine(
+        &self,
+        branch: usize,
+        label: &str,
+        mut lo: f64,
+        mut hi: f64,
+        at_lo: &Root,
+        tol: f64,
+    ) -> Result<FlutterPoint, Error> {
+        let mut root_lo = at_lo.clone();
+        let mut root_hi = self.pk_solve(hi, at_lo)?;
+        while hi - lo > tol {
+            let mid = 0.5 * (lo + hi);
+            let r = self.pk_solve(mid, &root_lo)?;
+            if r.zeta >= 0.0 {
+                lo = mid;
+                root_lo = r;
+            } else {
+                hi = mid;
+                root_hi = r;
+            }
+        }
+        // Linear interpolation of ζ = 0 inside the final bracket.
+        let (z0, z1) = (root_lo.zeta, root_hi.zeta);
+        let f = if z0 != z1 { z0 / (z0 - z1) } else { 0.5 };
+        let speed = lo + f * (hi - lo);
+        let omega = root_lo.omega + f * (root_hi.omega - root_lo.omega);
+        Ok(FlutterPoint {
+            speed_m_s: speed,
+            omega_rad_s: omega,
+            k: omega * self.aero.b_ref_m / speed,
+            branch,
+            label: label.to_string(),
+        })
+    }
+
+    /// g and ω of every root of the V-g problem at reduced frequency k.
+    fn k_roots(&self, k: f64) -> Result<Vec<(f64, f64, Vec<c64>)>, Error> {
+        let n = self.n();
+        // A(iω) = ω² Â(k): evaluate at ω = 1, U = b_ref/k.
+        let u = self.aero.b_ref_m / k;
+        let a = self.aero.evaluate(self.rho, u, 1.0);
+        let m = Mat::from_fn(n, n, |i, j| {
+            let id = if i == j { 1.0 } else { 0.0 };
+            (c64::new(id, 0.0) - a[(i, j)]) / self.modes.omega_rad_s[i].powi(2)
+        });
+        let evd = m.eigen().map_err(|_| Error::NoConvergence {
+            what: "k-method eigenvalues".into(),
+        })?;
+        let (s, v) = (evd.S(), evd.U());
+        Ok((0..n)
+            .filter(|&i| s[i].re > 0.0)
+            .map(|i| {
+                let omega = 1.0 / s[i].re.sqrt();
+                let g = s[i].im / s[i].re;
+                (g, omega, (0..n).map(|r| v[(r, i)]).collect())
+            })
+            .collect())
+    }
+
+    /// k-method sweep, k descending from `k_hi` to `k_lo` (speed ascending); flutter where
+    /// g crosses the structural g (from below), refined by bisection on k to `tol_m_s` in speed.
+    pub fn k_method(
+        &self,
+        k_hi: f64,
+        k_lo: f64,
+        points_n: usize,
+        tol_m_s: f64,
+    ) -> Result<(Vec<Branch>, Vec<FlutterPoint>), Error> {
+        let n = self.n();
+        let ks: Vec<f64> = (0..points_n)
+            .map(|i| k_hi * (k_lo / k_hi).powf(i as f64 / (points_n - 1) as f64))
+            .collect();
+        let mut branches: Vec<Branch> = (0..n)
+            .map(|mode| Branch {
+                mode,
+                label: format!(
+                    "{} {}",
+                    self.modes.names[mode],
+                    self.modes.labels[mode].as_str()
+                ),
+                speed_m_s: vec![],
+                omega_rad_s: vec![],
+                damping: vec![],
+                k: vec![],
+            })
+            .collect();
+        let mut prev: Vec<Vec<c64>> = (0..n).map(|m| self.start(m).vec).collect();
+        let mut prev_g = vec![f64::NAN; n];
+        let mut points = Vec::new();
+        for (ik, &k) in ks.iter().enumerate() {
+            let roots = self.k_roots(k)?;
+            let mut used = vec![false; roots.len()];
+            for br in 0..n {
+                let Some((best, _)) = roots
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| !used[*i])
+                    .map(|(i, r)| (i, mac(&r.2, &prev[br])))
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                else {
+                    continue;
+                };
+                used[best] = true;
+                let (g, omega, vec) = roots[best].clone();
+                let u = omega * self.aero.b_ref_m / k;
+                if ik > 0 && prev_g[br] - self.g < 0.0 && g - self.g >= 0.0 {
+                    points.push(self.refine_k(
+                        br,
+                        &branches[br].label,
+                        ks[ik - 1],
+                        k,
+                        &prev[br],
+                        tol_m_s,
+                    )?);
+                }
+                prev_g[br] = g;
+                prev[br] = vec;
+                let b = &mut branches[br];
+                b.speed_m_s.push(u);
+                b.omega_rad_s.push(omega);
+                b.damping.push(-g / 2.0);
+                b.k.push(k);
+            }
+        }
+        points.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
+        Ok((branches, points))
+    }
+
+    fn refine_k(
+        &self,
+        branch: usize,
+        label: &str,
+        mut k_stable: f64,
+        mut k_unstable: f64,
+        vec: &[c64],
+        tol: f64,
+    ) -> Result<FlutterPoint, Error> {
+        let pick = |k: f64| -> Result<(f64, f64), Error> {
+            let roots = self.k_roots(k)?;
+            let r = roots
+                .into_iter()
+                .max_by(|a, b| mac(&a.2, vec).total_cmp(&mac(&b.2, vec)))
+                .ok_or(Error::NoConvergence {
+                    what: "k-method root".into(),
+                })?;
+            Ok((r.0, r.1))
+        };
+        let (mut g_s, mut w_s) = pick(k_stable)?;
+        let (mut g_u, mut w_u) = pick(k_unstable)?;
+        for _ in 0..200 {
+            let speed_gap =
+                (w_u * self.aero.b_ref_m / k_unstable - w_s * self.aero.b_ref_m / k_stable).abs();
+            if speed_gap <= tol {
+                break;
+            }
+            let mid = (k_stable * k_unstable).sqrt();
+            let (g, w) = pick(mid)?;
+            if g - self.g < 0.0 {
+                (k_stable, g_s, w_s) = (mid, g, w);
+            } else {
+                (k_unstable, g_u, w_u) = (mid, g, w);
+            }
+        }
+        let f = if g_s != g_u {
+            (self.g - g_s) / (g_u - g_s)
+        } else {
+            0.5
+        };
+        let k = k_stable + f * (k_unstable - k_stable);
+        let omega = w_s + f * (w_u - w_s);
+        Ok(FlutterPoint {
+            speed_m_s: omega * self.aero.b_ref_m / k,
+            omega_rad_s: omega,
+            k,
+            branch,
+            label: label.to_string(),
+        })
+    }
+}
+
+/// Divergence speed (m/s) from the static aeroelastic eigenproblem in physical coordinates:
+/// `aero` built on the identity basis, `k` the structural stiffness. `None` when no real
+/// positive eigenvalue exists (no divergence).
+pub fn divergence_speed(aero: &AeroModel, k: &Mat<f64>, rho: f64) -> Result<Option<f64>, Error> {
+    if rho <= 0.0 {
+        return Ok(None);
+    }
+    use faer::linalg::solvers::Solve;
+    let ks = aero.static_stiffness_per_rho_u2();
+    let n = k.nrows();
+    let lu = k.partial_piv_lu();
+    let neg = Mat::from_fn(n, n, |i, j| -ks[(i, j)]);
+    let m = lu.solve(&neg);
+    let ev = m.eigenvalues().map_err(|_| Error::NoConvergence {
+        what: "divergence eigenvalues".into(),
+    })?;
+    let mu = ev
+        .iter()
+        .filter(|l| l.re > 0.0 && l.im.abs() <= 1e-9 * l.re)
+        .map(|l| l.re)
+        .fold(0.0, f64::max);
+    Ok(if mu > 0.0 {
+        Some(1.0 / (rho * mu).sqrt())
+    } else {
+        None
+    })
+}

@@ -1,0 +1,12 @@
+//! Aeroelasticity: Theodorsen strip theory on the beam, p-k and k flutter solvers, divergence.
+//!
+//! Sign conventions (docs/aeroelastic.md): deflection v positive up, twist φ positive nose-up,
+//! CG offsets positive aft; damping ratio ζ negative = unstable.
+
+pub mod flutter;
+pub mod strip;
+pub mod theodorsen;
+
+pub use flutter::{Branch, FlutterPoint, FlutterProblem, Method, divergence_speed};
+pub use strip::AeroModel;
+pub use theodorsen::{Theory, theodorsen};

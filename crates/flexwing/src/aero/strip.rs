@@ -1,0 +1,170 @@
+//! Strip theory on the beam: per unit span, with v positive up, φ positive nose-up, b the
+//! semichord, a the elastic axis in semichords aft of mid-chord and a₀ the lift slope (2π for
+//! thin-airfoil theory), Theodorsen's lift L (up) and moment M (nose-up, about the elastic axis)
+//! for harmonic motion at ω (k = ωb/U) are f = −A(iω) [v; φ] with
+//!
+//! ```text
+//! A = −ω² M_a + iω C_a + K_a
+//! M_a = ρπ [ b²,  b³a ; b³a, b⁴(1/8 + a²) ]
+//! C_a = ρU [ a₀bC,  −(πb² + a₀b²C(½ − a)) ; a₀b²(a + ½)C,  πb³(½ − a) − a₀b³(a + ½)(½ − a)C ]
+//! K_a = ρU² [ 0, −a₀bC ; 0, −a₀b²(a + ½)C ]
+//! ```
+//! (Bisplinghoff, Ashley & Halfman, Aeroelasticity, §5-6, with h = −v; a₀ replaces 2π in the
+//! circulatory terms.) Each element integrates A consistently with its shape functions:
+//! ∫ N_aᵀ A_ab N_b dx, N_v Hermite and N_φ linear, i.e. the same integrals as the consistent
+//! mass matrix.
+
+use faer::{Mat, MatRef, c64};
+
+use super::theodorsen::{Theory, theodorsen};
+use crate::assembly::Structure;
+use crate::element;
+use crate::model::{Model, StripAero};
+
+/// The four DoF-pair blocks of the strip integrals.
+const BLOCKS: usize = 4; // vv, vφ, φv, φφ
+
+/// Projected strip integrals of one aerodynamic segment: P_ab = Tᵀ (Σ_e ∫ N_aᵀ N_b dx) T for the
+/// basis T (modes, or identity for physical coordinates).
+pub struct SegmentPatterns {
+    pub aero: StripAero,
+    patterns: [Mat<f64>; BLOCKS],
+}
+
+/// The aerodynamic operator of a wing in a basis, ready to be evaluated at (ρ, U, ω).
+pub struct AeroModel {
+    pub segments: Vec<SegmentPatterns>,
+    /// Reference semichord for the reduced frequency k = ω b_ref / U (m): the first aerodynamic
+    /// segment's.
+    pub b_ref_m: f64,
+    pub theory: Theory,
+}
+
+impl AeroModel {
+    /// Builds the projected strip integrals in the basis `t` (n × r).
+    pub fn new(
+        model: &Model,
+        s: &Structure,
+        t: MatRef<'_, f64>,
+        theory: Theory,
+    ) -> Option<AeroModel> {
+        let n = s.len();
+        let mut segments = Vec::new();
+        for (si, seg) in model.segments.iter().enumerate() {
+            let Some(aero) = seg.aero else { continue };
+            let mut glob: [Mat<f64>; BLOCKS] = std::array::from_fn(|_| Mat::zeros(n, n));
+            for (e, el) in model
+                .elements
+                .iter()
+                .enumerate()
+                .filter(|(_, el)| el.segment == si)
+            {
+                let l = el.length_m;
+                // ∫N_vᵀN_v (mass kernel with m = 1), ∫N_φᵀN_φ (j = 1), ∫N_vᵀN_φ (s = −1, v rows).
+                let vv = element::mass(l, 1.0, 0.0, 0.0);
+                let pp = element::mass(l, 0.0, 1.0, 0.0);
+                let cross = element::mass(l, 0.0, 0.0, -1.0);
+                let is_v = [true, true, false, true, true, false];
+                let eqs: Vec<Option<usize>> = (0..6)
+                    .map(|i| s.dofs.eq(e + i / 3, crate::assembly::Dof::ALL[i % 3]))
+                    .collect();
+                for r in 0..6 {
+                    let Some(gr) = eqs[r] else { continue };
+                    for c in 0..6 {
+                        let Some(gc) = eqs[c] else { continue };
+                        glob[0][(gr, gc)] += vv[r][c];
+                        glob[3][(gr, gc)] += pp[r][c];
+                        if is_v[r] && !is_v[c] {
+                            glob[1][(gr, gc)] += cross[r][c];
+                        }
+                        if !is_v[r] && is_v[c] {
+                            glob[2][(gr, gc)] += cross[r][c];
+                        }
+                    }
+                }
+            }
+            let patterns = glob.map(|g| t.transpose() * &g * t);
+            segments.push(SegmentPatterns { aero, patterns });
+        }
+        let b_ref_m = segments.first()?.aero.semichord_m();
+        Some(AeroModel {
+            segments,
+            b_ref_m,
+            theory,
+        })
+    }
+
+    pub fn dim(&self) -> usize {
+        self.segments[0].patterns[0].nrows()
+    }
+
+    /// A(iω) = −ω²M_a + iωC_a + K_a in the basis, at density ρ (kg/m³), speed U (m/s), ω (rad/s).
+    pub fn evaluate(&self, rho: f64, u: f64, omega: f64) -> Mat<c64> {
+        let r = self.dim();
+        let mut out = Mat::<c64>::zeros(r, r);
+        for seg in &self.segments {
+            let coef = strip_coefficients(&seg.aero, rho, u, omega, self.theory);
+            for (blk, c) in coef.iter().enumerate() {
+                let p = &seg.patterns[blk];
+                for j in 0..r {
+                    for i in 0..r {
+                        out[(i, j)] += *c * p[(i, j)];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// ω-independent part per ρU² at k = 0 (C = 1): the static aerodynamic stiffness K̂.
+    pub fn static_stiffness_per_rho_u2(&self) -> Mat<f64> {
+        let a = self.evaluate(1.0, 1.0, 0.0);
+        Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].re)
+    }
+}
+
+/// The 2×2 strip operator A(iω) per unit span as [vv, vφ, φv, φφ].
+pub fn strip_coefficients(s: &StripAero, rho: f64, u: f64, omega: f64, theory: Theory) -> [c64; 4] {
+    let (b, a, a0) = (s.semichord_m(), s.a(), s.lift_slope);
+    let pi = std::f64::consts::PI;
+    let k = if u > 0.0 {
+        omega * b / u
+    } else {
+        f64::INFINITY
+    };
+    let c = match theory {
+        Theory::Unsteady if k.is_finite() => theodorsen(k),
+        Theory::Unsteady => c64::new(0.5, 0.0),
+        _ => c64::new(1.0, 0.0),
+    };
+    let iw = c64::new(0.0, omega);
+    let w2 = omega * omega;
+    let (ma, apparent) = match theory {
+        Theory::Steady => ([0.0; 4], 0.0),
+        _ => (
+            [
+                pi * b * b,
+                pi * b.powi(3) * a,
+                pi * b.powi(3) * a,
+                pi * b.powi(4) * (0.125 + a * a),
+            ],
+            1.0,
+        ),
+    };
+    let rate = if theory == Theory::Steady { 0.0 } else { 1.0 };
+    let ca = [
+        c * (a0 * b) * rate,
+        -(c * (a0 * b * b * (0.5 - a)) + apparent * pi * b * b) * rate,
+        c * (a0 * b * b * (a + 0.5)) * rate,
+        (c64::new(apparent * pi * b.powi(3) * (0.5 - a), 0.0)
+            - c * (a0 * b.powi(3) * (a + 0.5) * (0.5 - a)))
+            * rate,
+    ];
+    let ka = [
+        c64::new(0.0, 0.0),
+        -c * (a0 * b),
+        c64::new(0.0, 0.0),
+        -c * (a0 * b * b * (a + 0.5)),
+    ];
+    std::array::from_fn(|i| rho * (c64::new(-w2 * ma[i], 0.0) + iw * ca[i] * u + ka[i] * (u * u)))
+}
