@@ -4,6 +4,7 @@
 
 mod check;
 mod common;
+mod flutter;
 mod frf;
 mod modes;
 mod simulate;
@@ -43,6 +44,10 @@ enum Command {
     ///
     /// Example: flexwing simulate --input 5.v --signal chirp:0:25:10 --output 5.v.acc --plot chirp.png
     Simulate(simulate::Args),
+    /// Flutter (p-k or k method) and divergence with Theodorsen strip theory.
+    ///
+    /// Example: flexwing flutter examples/goland_wing.toml --json
+    Flutter(flutter::Args),
 }
 
 fn main() {
@@ -54,6 +59,7 @@ fn main() {
         Command::Statespace(a) => statespace::run(a, &opts),
         Command::Frf(a) => frf::run(a, &opts),
         Command::Simulate(a) => simulate::run(a, &opts),
+        Command::Flutter(a) => flutter::run(a, &opts),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

@@ -35,3 +35,5 @@ pub mod statespace;
 pub mod time;
 
 pub use error::{Error, InputError, Result};
+/// The linear-algebra crate of the public matrix types.
+pub use faer;

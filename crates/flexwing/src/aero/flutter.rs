@@ -20,6 +20,10 @@ use super::strip::AeroModel;
 use crate::error::Error;
 use crate::modal::Modes;
 
+/// Largest change of ζ between neighbouring speeds that still counts as one continuous branch
+/// at a flutter crossing.
+pub const MAX_ZETA_JUMP: f64 = 0.2;
+
 /// One root followed across speed.
 #[derive(Debug, Clone)]
 pub struct Branch {
@@ -104,8 +108,14 @@ impl FlutterProblem<'_> {
         })?;
         let (s, v) = (evd.S(), evd.U());
         Ok((0..2 * n)
-            .filter(|&i| s[i].im > 0.0)
-            .map(|i| (s[i], (0..n).map(|r| v[(r, i)]).collect()))
+            // Oscillatory roots (Im p > 0) and real roots (an overdamped branch, Im p = 0).
+            .filter(|&i| s[i].im > 0.0 || s[i].im.abs() <= 1e-12 * s[i].norm())
+            .map(|i| {
+                (
+                    c64::new(s[i].re, s[i].im.abs()),
+                    (0..n).map(|r| v[(r, i)]).collect(),
+                )
+            })
             .collect())
     }
 
@@ -173,9 +183,13 @@ impl FlutterProblem<'_> {
             let mut prev_u = 0.0;
             for &u in speeds {
                 let root = self.pk_solve(u, &prev)?;
+                // A flutter crossing passes smoothly through ζ = 0; a jump larger than
+                // MAX_ZETA_JUMP between neighbouring speeds is a branch that lost its root
+                // (typically an overdamped bending branch approaching divergence), not flutter.
                 if let Some(last) = b.damping.last()
                     && *last >= 0.0
                     && root.zeta < 0.0
+                    && *last - root.zeta < MAX_ZETA_JUMP
                 {
                     points.push(self.refine(mode, &b.label, prev_u, u, &prev, tol_m_s)?);
                 }

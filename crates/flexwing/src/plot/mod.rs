@@ -4,10 +4,12 @@
 //! `assets/DejaVuSans-LICENSE.txt`), so PNG labels render on a machine without any fonts.
 
 mod bode;
+mod flutter;
 mod modes;
 mod time;
 
 pub use bode::bode;
+pub use flutter::flutter_diagram;
 pub use modes::mode_shapes;
 pub use time::time_response;
 
