@@ -146,6 +146,22 @@ impl FlutterProblem<'_> {
         Ok(best)
     }
 
+    fn empty_branch(&self, mode: usize) -> Branch {
+        let label = format!(
+            "{} {}",
+            self.modes.names[mode],
+            self.modes.labels[mode].as_str()
+        );
+        Branch {
+            mode,
+            label,
+            speed_m_s: vec![],
+            omega_rad_s: vec![],
+            damping: vec![],
+            k: vec![],
+        }
+    }
+
     fn start(&self, mode: usize) -> Root {
         let n = self.n();
         Root {
@@ -167,18 +183,7 @@ impl FlutterProblem<'_> {
         let mut branches = Vec::new();
         let mut points = Vec::new();
         for mode in 0..self.n() {
-            let mut b = Branch {
-                mode,
-                label: format!(
-                    "{} {}",
-                    self.modes.names[mode],
-                    self.modes.labels[mode].as_str()
-                ),
-                speed_m_s: vec![],
-                omega_rad_s: vec![],
-                damping: vec![],
-                k: vec![],
-            };
+            let mut b = self.empty_branch(mode);
             let mut prev = self.start(mode);
             let mut prev_u = 0.0;
             for &u in speeds {
@@ -280,20 +285,7 @@ impl FlutterProblem<'_> {
         let ks: Vec<f64> = (0..points_n)
             .map(|i| k_hi * (k_lo / k_hi).powf(i as f64 / (points_n - 1) as f64))
             .collect();
-        let mut branches: Vec<Branch> = (0..n)
-            .map(|mode| Branch {
-                mode,
-                label: format!(
-                    "{} {}",
-                    self.modes.names[mode],
-                    self.modes.labels[mode].as_str()
-                ),
-                speed_m_s: vec![],
-                omega_rad_s: vec![],
-                damping: vec![],
-                k: vec![],
-            })
-            .collect();
+        let mut branches: Vec<Branch> = (0..n).map(|mode| self.empty_branch(mode)).collect();
         let mut prev: Vec<Vec<c64>> = (0..n).map(|m| self.start(m).vec).collect();
         let mut prev_g = vec![f64::NAN; n];
         let mut points = Vec::new();
