@@ -1,30 +1,10 @@
 //! Runs the real binary on the examples and on broken case files (CLI tests; the numbers here are
 //! regression checks of the output format, the physics is validated in the library's tests).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_flexwing"))
-}
-
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use std::path::Path;
 
 #[test]
 fn modes_json_of_builtin_paper_wing() {
@@ -59,7 +39,7 @@ fn modes_writes_csv_and_plots() {
     let g = example("goland_wing.toml");
     let o = run(&[
         "modes",
-        g.to_str().unwrap(),
+        &g,
         "--count",
         "4",
         "--csv",
@@ -104,7 +84,7 @@ fn existing_output_is_refused_without_force() {
 
 #[test]
 fn check_prints_summary() {
-    let o = run(&["check", example("paper_wing.toml").to_str().unwrap()]);
+    let o = run(&["check", &example("paper_wing.toml")]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     for want in [

@@ -1,25 +1,10 @@
 //! CLI tests of statespace, frf and simulate: output shapes (regression of the format) and bad
 //! input (exit 2, a message naming the flag or file, no output file left behind).
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexwing"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-fn example(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
+use std::path::PathBuf;
 
 #[test]
 fn statespace_json_has_the_documented_shape() {

@@ -1,21 +1,8 @@
 //! CLI tests of `flexwing flutter`: the documented JSON shape (regression of the format; the
 //! Goland numbers are validated in the library's tests) and bad input.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexwing"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-fn goland() -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/goland_wing.toml")
-        .to_string_lossy()
-        .into_owned()
-}
+mod common;
+use common::*;
 
 #[test]
 fn flutter_json_has_the_documented_shape() {
@@ -117,4 +104,8 @@ fn flutter_bad_input_exits_2() {
             String::from_utf8_lossy(&o.stderr)
         );
     }
+}
+
+fn goland() -> String {
+    example("goland_wing.toml")
 }

@@ -35,10 +35,7 @@ impl Table {
     }
 }
 
-/// Shortest round-trip representation of a float for CSV and tables.
+/// Shortest representation that reads back to the same float (Rust's `Display` for f64).
 pub fn num(x: f64) -> String {
-    format!("{x:e}")
-        .parse::<f64>()
-        .map(|_| format!("{x}"))
-        .unwrap_or_default()
+    format!("{x}")
 }

@@ -72,19 +72,6 @@ impl Modes {
             .map(|w| w / (2.0 * std::f64::consts::PI))
             .collect()
     }
-    /// The first `n` modes.
-    pub fn truncate(&self, n: usize) -> Modes {
-        let n = n.min(self.len());
-        Modes {
-            omega_rad_s: self.omega_rad_s[..n].to_vec(),
-            shapes: self.shapes.subcols(0, n).to_owned(),
-            bending_fraction: self.bending_fraction[..n].to_vec(),
-            torsion_fraction: self.torsion_fraction[..n].to_vec(),
-            labels: self.labels[..n].to_vec(),
-            names: self.names[..n].to_vec(),
-            residuals: self.residuals[..n].to_vec(),
-        }
-    }
 }
 
 /// How many wing modes a structure has (penalized root DoFs excluded).

@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{FONT_FAMILY, Figure, colour, err, padded};
+use super::{FONT_FAMILY, Figure, colour, err, house_legend, house_mesh, padded};
 use crate::frequency::Frf;
 
 pub struct Bode {
@@ -84,14 +84,9 @@ impl Figure for Bode {
                 .y_label_area_size(65)
                 .build_cartesian_2d((w0..w1).log_scale(), padded(lo, hi))
                 .map_err(err)?;
-            chart
-                .configure_mesh()
+            house_mesh(&mut chart.configure_mesh())
                 .x_desc("frequency ω (rad/s)")
                 .y_desc(ylabel)
-                .label_style((FONT_FAMILY, 13))
-                .axis_desc_style((FONT_FAMILY, 14))
-                .light_line_style(BLACK.mix(0.04))
-                .bold_line_style(BLACK.mix(0.15))
                 .draw()
                 .map_err(err)?;
             let yr = padded(lo, hi);
@@ -125,14 +120,7 @@ impl Figure for Bode {
                 }
             }
             if p == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::LowerLeft)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK.mix(0.3))
-                    .label_font((FONT_FAMILY, 13))
-                    .draw()
-                    .map_err(err)?;
+                house_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
             }
         }
         Ok(())

@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{FONT_FAMILY, Figure, colour, err, padded};
+use super::{FONT_FAMILY, Figure, colour, err, house_legend, house_mesh, padded};
 use crate::aero::{Branch, FlutterPoint};
 
 pub struct FlutterDiagram<'a> {
@@ -69,18 +69,13 @@ impl Figure for FlutterDiagram<'_> {
                 .y_label_area_size(70)
                 .build_cartesian_2d(padded(u0, u1), padded(lo, hi))
                 .map_err(err)?;
-            chart
-                .configure_mesh()
+            house_mesh(&mut chart.configure_mesh())
                 .x_desc("speed U (m/s)")
                 .y_desc(if p == 0 {
                     "damping ratio ζ (-), < 0 unstable"
                 } else {
                     "frequency f (Hz)"
                 })
-                .label_style((FONT_FAMILY, 13))
-                .axis_desc_style((FONT_FAMILY, 14))
-                .light_line_style(BLACK.mix(0.04))
-                .bold_line_style(BLACK.mix(0.15))
                 .draw()
                 .map_err(err)?;
             if p == 0 {
@@ -144,14 +139,7 @@ impl Figure for FlutterDiagram<'_> {
                     .map_err(err)?;
             }
             if p == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::LowerLeft)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK.mix(0.3))
-                    .label_font((FONT_FAMILY, 12))
-                    .draw()
-                    .map_err(err)?;
+                house_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
             }
         }
         Ok(())

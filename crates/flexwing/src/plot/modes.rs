@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{FONT_FAMILY, Figure, colour, err, padded};
+use super::{FONT_FAMILY, Figure, colour, err, house_legend, house_mesh, padded};
 use crate::assembly::{Dof, DofMap};
 use crate::element::hermite;
 use crate::modal::{ModeLabel, Modes};
@@ -125,15 +125,10 @@ impl Figure for ModeShapes {
                 .y_label_area_size(60)
                 .build_cartesian_2d(padded(0.0, self.span_m), -1.1f64..1.1f64)
                 .map_err(err)?;
-            chart
-                .configure_mesh()
+            house_mesh(&mut chart.configure_mesh())
                 .x_desc("span position x (m)")
                 .y_desc(ylabel)
-                .label_style((FONT_FAMILY, 14))
-                .light_line_style(BLACK.mix(0.04))
-                .bold_line_style(BLACK.mix(0.15))
                 .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
-                .axis_desc_style((FONT_FAMILY, 15))
                 .draw()
                 .map_err(err)?;
             for (i, legend, pts, b) in &self.curves {
@@ -149,14 +144,7 @@ impl Figure for ModeShapes {
                         PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                     });
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.3))
-                .label_font((FONT_FAMILY, 13))
-                .draw()
-                .map_err(err)?;
+            house_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         }
         Ok(())
     }

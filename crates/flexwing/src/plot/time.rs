@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{FONT_FAMILY, Figure, colour, err, padded};
+use super::{FONT_FAMILY, Figure, colour, err, house_legend, house_mesh, padded};
 use crate::time::TimeHistory;
 
 const MAX_PANELS: usize = 6;
@@ -89,12 +89,7 @@ impl Figure for TimeResponse<'_> {
                 .build_cartesian_2d(t0..t1, padded(lo, hi))
                 .map_err(err)?;
             let mut mesh = chart.configure_mesh();
-            mesh.y_desc(ylabel)
-                .label_style((FONT_FAMILY, 12))
-                .axis_desc_style((FONT_FAMILY, 13))
-                .light_line_style(BLACK.mix(0.04))
-                .bold_line_style(BLACK.mix(0.15))
-                .y_labels(5);
+            house_mesh(&mut mesh).y_desc(ylabel).y_labels(5);
             if p == n_out {
                 mesh.x_desc("time t (s)");
             }
@@ -112,14 +107,7 @@ impl Figure for TimeResponse<'_> {
                         PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                     });
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.3))
-                .label_font((FONT_FAMILY, 12))
-                .draw()
-                .map_err(err)?;
+            house_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())
     }

@@ -87,11 +87,43 @@ fn matrices_symmetric_and_modes_mass_normalised_with_small_residuals() {
     }
 }
 
+/// MAC (Allemang & Brown 1982): the paper's penalty clamp and the eliminated clamp give the same
+/// shapes (diagonal MAC ≈ 1, root rows dropped); a bending and a torsion shape of the uncoupled
+/// paper wing share no DoF (MAC 0 up to round-off), while two bending shapes are only mass-orthogonal
+/// (MAC off the diagonal is not 0); MAC ignores scale and sign.
 #[test]
-fn mac_is_identity_on_mass_orthogonal_shapes_of_a_diagonal_mass() {
-    let modes = modal::solve(&assemble(&Model::paper_wing()), None).unwrap();
-    let mac = modal::mac(modes.shapes(), modes.shapes());
-    for i in 0..modes.len() {
-        assert!((mac[(i, i)] - 1.0).abs() < 1e-12);
+fn mac_pairs_shapes_of_two_clamps() {
+    use flexwing::model::Support;
+    let exact = modal::solve(&assemble(&Model::paper_wing()), None).unwrap();
+    let mut model = Model::paper_wing();
+    model.support = Support::Penalty {
+        stiffness_factor: 1e8,
+        mass_factor: 1.0,
+    };
+    let pen = modal::solve(&assemble(&model), None).unwrap();
+    let n = exact.shapes().nrows();
+    let free = pen.shapes().subrows(3, n);
+    let mac = modal::mac(exact.shapes(), free);
+    for i in 0..exact.len() {
+        assert!(
+            (mac[(i, i)] - 1.0).abs() < 1e-6,
+            "MAC[{i}][{i}] = {}",
+            mac[(i, i)]
+        );
+        for j in 0..exact.len() {
+            if exact.labels[i] != exact.labels[j] {
+                assert!(
+                    mac[(i, j)] < 1e-20,
+                    "{} vs {}: {}",
+                    exact.names[i],
+                    exact.names[j],
+                    mac[(i, j)]
+                );
+            }
+        }
     }
+    assert!(mac[(0, 2)] > 0.01, "1B and 2B are not Euclidean-orthogonal");
+    let scaled = faer::Mat::from_fn(n, 1, |i, _| -3.0 * exact.shapes()[(i, 2)]);
+    let m = modal::mac(exact.shapes().subcols(2, 1), scaled.as_ref());
+    assert!((m[(0, 0)] - 1.0).abs() < 1e-14);
 }
