@@ -36,6 +36,18 @@ use flexwing::assembly::{
     DampingMatrix, InputChannel, OutputChannel, Structure, assemble, channels, damping_matrix,
 };
 
+/// The named channels of a subcommand, as one group of flags.
+#[derive(clap::Args)]
+pub struct ChannelArgs {
+    /// Input: generalized force NODE.DOF (NODE 1-based from the root, or root/tip; DOF v, theta,
+    /// phi). Repeatable [default: tip.v and tip.phi].
+    #[arg(long = "input", value_name = "NODE.DOF")]
+    pub inputs: Vec<String>,
+    /// Output NODE.DOF[.disp|.vel|.acc] (disp when omitted). Repeatable [default: tip.v and tip.phi].
+    #[arg(long = "output", value_name = "NODE.DOF.Q")]
+    pub outputs: Vec<String>,
+}
+
 /// A model with its assembled matrices, damping and named channels.
 pub struct Prepared {
     pub model: Model,

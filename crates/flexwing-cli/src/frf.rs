@@ -5,18 +5,14 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::{Error, modal, plot};
 use serde_json::json;
 
-use crate::common::{Options, check_mode_count, check_outputs, prepare, print_json};
+use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, prepare, print_json};
 
 #[derive(clap::Args)]
 pub struct Args {
     /// Case file (TOML); the built-in paper wing when omitted.
     case: Option<PathBuf>,
-    /// Input NODE.DOF, repeatable [default: tip.v and tip.phi].
-    #[arg(long = "input", value_name = "NODE.DOF")]
-    inputs: Vec<String>,
-    /// Output NODE.DOF[.disp|.vel|.acc], repeatable [default: tip.v and tip.phi].
-    #[arg(long = "output", value_name = "NODE.DOF.Q")]
-    outputs: Vec<String>,
+    #[command(flatten)]
+    channels: ChannelArgs,
     /// Frequency grid in rad/s: START:STOP:POINTS[:log|:lin]
     /// [default: ω₁/10 to 1.5·ω₈ (or the highest mode), 2000 log points].
     #[arg(long, value_name = "GRID", allow_hyphen_values = true)]
@@ -48,7 +44,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         .as_deref()
         .map(|g| frequency::parse_grid(g, "--omega"))
         .transpose()?;
-    let p = prepare(a.case.as_deref(), &a.inputs, &a.outputs)?;
+    let p = prepare(a.case.as_deref(), &a.channels.inputs, &a.channels.outputs)?;
     let avail = modal::available(&p.structure);
     let modes = modal::solve(&p.structure, Some(avail.min(a.modes.unwrap_or(0).max(8))))?;
     let omega = match grid {

@@ -4,19 +4,14 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{Hold, discretize};
 use flexwing::{Error, InputError, io};
 
-use crate::common::{Options, check_mode_count, check_outputs, prepare};
+use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, prepare};
 
 #[derive(clap::Args)]
 pub struct Args {
     /// Case file (TOML); the built-in paper wing when omitted.
     case: Option<PathBuf>,
-    /// Input: generalized force NODE.DOF (NODE 1-based from the root, or root/tip; DOF v, theta,
-    /// phi). Repeatable [default: tip.v and tip.phi].
-    #[arg(long = "input", value_name = "NODE.DOF")]
-    inputs: Vec<String>,
-    /// Output NODE.DOF[.disp|.vel|.acc]. Repeatable [default: tip.v and tip.phi displacements].
-    #[arg(long = "output", value_name = "NODE.DOF.Q")]
-    outputs: Vec<String>,
+    #[command(flatten)]
+    channels: ChannelArgs,
     /// Modal coordinates over the first N modes (physical coordinates when omitted).
     #[arg(long)]
     modes: Option<usize>,
@@ -41,7 +36,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             InputError::new("--discrete", format!("sample time must be > 0 s, got {dt}")).into(),
         );
     }
-    let p = prepare(a.case.as_deref(), &a.inputs, &a.outputs)?;
+    let p = prepare(a.case.as_deref(), &a.channels.inputs, &a.channels.outputs)?;
     let coords = match a.modes {
         Some(n) => {
             check_mode_count(n, &p.structure)?;
