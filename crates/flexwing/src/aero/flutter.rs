@@ -4,8 +4,11 @@
 //! imaginary part of the chosen root p of
 //! `[p² I + p (Ĉ_s + A_I(ω)/ω) + Ω² + A_R(ω)] η = 0`, A = A_R + i A_I the aerodynamic operator at
 //! the current ω (|Δω| ≤ 1e-10 ω). Roots are followed from speed to speed by eigenvector
-//! continuity (complex MAC with the previous speed's vector), so branches keep their identity
-//! where frequencies cross. Damping ratio ζ = −Re p / |p|; **negative ζ = unstable**.
+//! continuity: each speed starts Newton's method on the root from the previous speed's root and
+//! eigenvector, with a full eigen solve and complex-MAC selection as the fallback, so branches
+//! keep their identity where frequencies cross, and an overdamped (real) root is followed down to
+//! divergence. Branches run in parallel (rayon). Damping ratio ζ = −Re p / |p|;
+//! **negative ζ = unstable**.
 //!
 //! **k** (V-g): at each reduced frequency k, harmonic motion needs the artificial structural
 //! damping g of `(1 + i g) Ω² η = ω² (I − Â(k)) η` with A(iω) = ω² Â(k); g > 0 means unstable.
@@ -23,6 +26,16 @@ use crate::modal::Modes;
 /// Largest change of ζ between neighbouring speeds that still counts as one continuous branch
 /// at a flutter crossing.
 pub const MAX_ZETA_JUMP: f64 = 0.2;
+
+/// Frequency at which the aerodynamics of a root p are evaluated: ω = |Im p|, but no less than
+/// 1 % of |p|. Strip theory is a harmonic theory; for a nearly real (overdamped) root its
+/// A_I/ω term grows like ln k as ω → 0 and the p-k iteration has no fixed point, so such roots
+/// see the aerodynamics of a slow oscillation at |p|/100 instead.
+pub const MIN_AERO_OMEGA_FRACTION: f64 = 0.01;
+
+fn aero_omega(p: c64) -> f64 {
+    p.im.abs().max(MIN_AERO_OMEGA_FRACTION * p.norm()).max(1e-9)
+}
 
 /// One root followed across speed.
 #[derive(Debug, Clone)]
@@ -67,9 +80,21 @@ pub struct FlutterProblem<'a> {
 /// State of one root: frequency and eigenvector (displacement part).
 #[derive(Clone)]
 struct Root {
+    p: c64,
     omega: f64,
     zeta: f64,
     vec: Vec<c64>,
+}
+
+impl Root {
+    fn new(p: c64, vec: Vec<c64>) -> Root {
+        Root {
+            p,
+            omega: p.im,
+            zeta: -p.re / p.norm(),
+            vec,
+        }
+    }
 }
 
 fn mac(a: &[c64], b: &[c64]) -> f64 {
@@ -119,9 +144,81 @@ impl FlutterProblem<'_> {
             .collect())
     }
 
-    /// Converges one branch at speed `u` from a previous root.
+    /// Converges one branch at speed `u` from a previous root: Newton on the root itself (cheap,
+    /// and continuous by construction), falling back to the full eigen solve with MAC selection
+    /// when Newton fails or lands on a shape unlike the previous one.
     fn pk_solve(&self, u: f64, prev: &Root) -> Result<Root, Error> {
-        let mut omega = prev.omega;
+        if let Some(r) = self.pk_newton(u, prev)
+            && mac(&r.vec, &prev.vec) > 0.5
+        {
+            return Ok(r);
+        }
+        self.pk_solve_eigen(u, prev)
+    }
+
+    /// Newton's method on T(p) x = 0, cᴴx = 1 with
+    /// T(p) = p² I + p (Ĉ_s + A_I(ω)/ω + gΩ²/ω) + Ω² + A_R(ω), ω = |Im p| from the previous step
+    /// (see [`aero_omega`]; the p-k condition is met at convergence); |Δp| ≤ 1e-12 |p|, at most 60
+    /// steps.
+    fn pk_newton(&self, u: f64, prev: &Root) -> Option<Root> {
+        use faer::linalg::solvers::Solve;
+        let n = self.n();
+        let cnorm = prev.vec.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+        let c: Vec<c64> = prev.vec.iter().map(|v| v / cnorm).collect();
+        let cx: c64 = c.iter().zip(&prev.vec).map(|(a, b)| a.conj() * b).sum();
+        let mut x: Vec<c64> = prev.vec.iter().map(|v| v / cx).collect();
+        let mut p = prev.p;
+        for _ in 0..60 {
+            let w = aero_omega(p);
+            let a = self.aero.evaluate(self.rho, u, w);
+            let mut jac = Mat::<c64>::zeros(n + 1, n + 1);
+            let mut rhs = Mat::<c64>::zeros(n + 1, 1);
+            for i in 0..n {
+                let mut tx = c64::new(0.0, 0.0);
+                let mut dtx = c64::new(0.0, 0.0);
+                for j in 0..n {
+                    let kstr = if i == j {
+                        self.modes.omega_rad_s[i].powi(2)
+                    } else {
+                        0.0
+                    };
+                    let b = self.damping[(i, j)] + a[(i, j)].im / w + self.g * kstr / w;
+                    let mut t = p * b + kstr + a[(i, j)].re;
+                    let mut dt = c64::new(b, 0.0);
+                    if i == j {
+                        t += p * p;
+                        dt += 2.0 * p;
+                    }
+                    jac[(i, j)] = t;
+                    tx += t * x[j];
+                    dtx += dt * x[j];
+                }
+                jac[(i, n)] = dtx;
+                jac[(n, i)] = c[i].conj();
+                rhs[(i, 0)] = -tx;
+            }
+            let cx: c64 = c.iter().zip(&x).map(|(a, b)| a.conj() * b).sum();
+            rhs[(n, 0)] = c64::new(1.0, 0.0) - cx;
+            let d = jac.partial_piv_lu().solve(&rhs);
+            let dp = d[(n, 0)];
+            if !(dp.re.is_finite() && dp.im.is_finite()) {
+                return None;
+            }
+            for (xi, i) in x.iter_mut().zip(0..n) {
+                *xi += d[(i, 0)];
+            }
+            p += dp;
+            if dp.norm() <= 1e-12 * p.norm() {
+                let p = c64::new(p.re, p.im.abs());
+                return Some(Root::new(p, x));
+            }
+        }
+        None
+    }
+
+    /// The full eigen solve of the p-k matrix, iterated on ω, choosing the root by MAC.
+    fn pk_solve_eigen(&self, u: f64, prev: &Root) -> Result<Root, Error> {
+        let mut omega = aero_omega(prev.p);
         let mut best = prev.clone();
         for _ in 0..100 {
             let roots = self.pk_roots(u, omega)?;
@@ -132,16 +229,12 @@ impl FlutterProblem<'_> {
             }) else {
                 break;
             };
-            let new = p.im;
-            best = Root {
-                omega: new,
-                zeta: -p.re / p.norm(),
-                vec,
-            };
-            if (new - omega).abs() <= 1e-10 * omega.max(1e-6) {
+            best = Root::new(p, vec);
+            let w = aero_omega(p);
+            if (w - omega).abs() <= 1e-10 * omega {
                 return Ok(best);
             }
-            omega = new;
+            omega = w;
         }
         Ok(best)
     }
@@ -164,12 +257,15 @@ impl FlutterProblem<'_> {
 
     fn start(&self, mode: usize) -> Root {
         let n = self.n();
+        let w = self.modes.omega_rad_s[mode];
+        let vec = (0..n)
+            .map(|i| c64::new(if i == mode { 1.0 } else { 0.0 }, 0.0))
+            .collect();
         Root {
-            omega: self.modes.omega_rad_s[mode],
+            p: c64::new(0.0, w),
+            omega: w,
             zeta: 0.0,
-            vec: (0..n)
-                .map(|i| c64::new(if i == mode { 1.0 } else { 0.0 }, 0.0))
-                .collect(),
+            vec,
         }
     }
 
@@ -180,35 +276,52 @@ impl FlutterProblem<'_> {
         speeds: &[f64],
         tol_m_s: f64,
     ) -> Result<(Vec<Branch>, Vec<FlutterPoint>), Error> {
-        let mut branches = Vec::new();
+        use rayon::prelude::*;
+        let per_branch: Vec<(Branch, Vec<FlutterPoint>)> = (0..self.n())
+            .into_par_iter()
+            .map(|mode| self.pk_branch(mode, speeds, tol_m_s))
+            .collect::<Result<_, _>>()?;
+        let mut branches = Vec::with_capacity(per_branch.len());
         let mut points = Vec::new();
-        for mode in 0..self.n() {
-            let mut b = self.empty_branch(mode);
-            let mut prev = self.start(mode);
-            let mut prev_u = 0.0;
-            for &u in speeds {
-                let root = self.pk_solve(u, &prev)?;
-                // A flutter crossing passes smoothly through ζ = 0; a jump larger than
-                // MAX_ZETA_JUMP between neighbouring speeds is a branch that lost its root
-                // (typically an overdamped bending branch approaching divergence), not flutter.
-                if let Some(last) = b.damping.last()
-                    && *last >= 0.0
-                    && root.zeta < 0.0
-                    && *last - root.zeta < MAX_ZETA_JUMP
-                {
-                    points.push(self.refine(mode, &b.label, prev_u, u, &prev, tol_m_s)?);
-                }
-                b.speed_m_s.push(u);
-                b.omega_rad_s.push(root.omega);
-                b.damping.push(root.zeta);
-                b.k.push(root.omega * self.aero.b_ref_m / u);
-                prev = root;
-                prev_u = u;
-            }
+        for (b, p) in per_branch {
             branches.push(b);
+            points.extend(p);
         }
         points.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
         Ok((branches, points))
+    }
+
+    /// One branch of the p-k sweep, from structural mode `mode`, with its flutter crossings.
+    fn pk_branch(
+        &self,
+        mode: usize,
+        speeds: &[f64],
+        tol_m_s: f64,
+    ) -> Result<(Branch, Vec<FlutterPoint>), Error> {
+        let mut b = self.empty_branch(mode);
+        let mut points = Vec::new();
+        let mut prev = self.start(mode);
+        let mut prev_u = 0.0;
+        for &u in speeds {
+            let root = self.pk_solve(u, &prev)?;
+            // A flutter crossing passes smoothly through ζ = 0. A jump larger than MAX_ZETA_JUMP
+            // between neighbouring speeds is a real root passing through zero (divergence,
+            // ζ from +1 to −1) or a branch that lost its root: reported elsewhere or not at all.
+            if let Some(last) = b.damping.last()
+                && *last >= 0.0
+                && root.zeta < 0.0
+                && *last - root.zeta < MAX_ZETA_JUMP
+            {
+                points.push(self.refine(mode, &b.label, prev_u, u, &prev, tol_m_s)?);
+            }
+            b.speed_m_s.push(u);
+            b.omega_rad_s.push(root.omega);
+            b.damping.push(root.zeta);
+            b.k.push(root.omega * self.aero.b_ref_m / u);
+            prev = root;
+            prev_u = u;
+        }
+        Ok((b, points))
     }
 
     /// Bisection on speed between a stable `lo` and an unstable `hi`.
@@ -349,7 +462,7 @@ impl FlutterProblem<'_> {
         };
         let (mut g_s, mut w_s) = pick(k_stable)?;
         let (mut g_u, mut w_u) = pick(k_unstable)?;
-        for _ in 0..200 {
+        for _ in 0..60 {
             let speed_gap =
                 (w_u * self.aero.b_ref_m / k_unstable - w_s * self.aero.b_ref_m / k_stable).abs();
             if speed_gap <= tol {

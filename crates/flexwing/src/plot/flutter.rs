@@ -57,7 +57,7 @@ impl Figure for FlutterDiagram<'_> {
                 all(&|b| &b.omega_rad_s)
             };
             let (lo, hi) = if p == 0 {
-                (lo.max(-0.5), hi.min(0.5))
+                (lo.max(-1.0), hi.min(1.0))
             } else {
                 (0.0f64.min(lo), hi / (2.0 * std::f64::consts::PI))
             };

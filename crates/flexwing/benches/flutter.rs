@@ -1,0 +1,33 @@
+//! Goland p-k sweep: 20 elements, 10 modes, 200 speeds (50–300 m/s), flutter refined to
+//! 1e-3 m/s. Run: `cargo bench -p flexwing --bench flutter`; the numpy/scipy reference of the
+//! same sweep is bench/pk_reference.py.
+
+use flexwing::aero::{AeroModel, FlutterProblem, Theory};
+use flexwing::assembly::assemble;
+use flexwing::modal;
+use flexwing::model::Model;
+
+fn main() {
+    divan::main();
+}
+
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn goland_pk_200_speeds_10_modes(bencher: divan::Bencher) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/goland_wing.toml"
+    );
+    let model = Model::load(std::path::Path::new(path)).unwrap();
+    let s = assemble(&model);
+    let modes = modal::solve(&s, Some(10)).unwrap();
+    let aero = AeroModel::new(&model, &s, modes.shapes(), Theory::Unsteady).unwrap();
+    let speeds: Vec<f64> = (0..200).map(|i| 50.0 + 250.0 * i as f64 / 199.0).collect();
+    let p = FlutterProblem {
+        aero: &aero,
+        modes: &modes,
+        damping: flexwing::faer::Mat::zeros(10, 10),
+        g: 0.0,
+        rho: 1.225,
+    };
+    bencher.bench(|| p.pk(&speeds, 1e-3).unwrap());
+}
