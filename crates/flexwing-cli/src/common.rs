@@ -7,6 +7,19 @@ use flexwing::model::Model;
 
 pub struct Options {
     pub force: bool,
+    pub verbose: bool,
+}
+
+impl Options {
+    /// Runs a stage, logging `timing: LABEL: SECONDS s` to stderr with --verbose.
+    pub fn timed<T>(&self, label: &str, stage: impl FnOnce() -> T) -> T {
+        let start = std::time::Instant::now();
+        let out = stage();
+        if self.verbose {
+            eprintln!("timing: {label}: {:.6} s", start.elapsed().as_secs_f64());
+        }
+        out
+    }
 }
 
 /// The case file, or the built-in paper wing when none is given.

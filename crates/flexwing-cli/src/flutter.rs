@@ -143,7 +143,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let avail = modal::available(&s);
     let n = a.modes.unwrap_or(avail.min(10));
     check_mode_count(n, &s)?;
-    let modes = modal::solve(&s, Some(n))?;
+    let modes = opts.timed("modes", || modal::solve(&s, Some(n)))?;
     let theory = match a.theory {
         TheoryArg::Unsteady => Theory::Unsteady,
         TheoryArg::QuasiSteady => Theory::QuasiSteady,
@@ -164,7 +164,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     };
     let (u_lo, u_hi) = (speeds[0], *speeds.last().unwrap());
     let (branches, points): (Vec<Branch>, Vec<FlutterPoint>) = match a.method {
-        MethodArg::Pk => problem.pk(&speeds, 1e-3)?,
+        MethodArg::Pk => opts.timed(
+            &format!("p-k sweep, {} speeds x {n} branches", speeds.len()),
+            || problem.pk(&speeds, 1e-3),
+        )?,
         MethodArg::K => {
             let k_hi = 1.5 * modes.omega_rad_s[n - 1] * aero.b_ref_m / u_lo;
             let k_lo = 0.5 * modes.omega_rad_s[0] * aero.b_ref_m / u_hi;

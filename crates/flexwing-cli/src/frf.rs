@@ -73,7 +73,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             )?;
             frequency::from_state_space(&ss, &omega)?
         }
-        None => frequency::response(&p.structure, &p.damping, &p.inputs, &p.outputs, &omega)?,
+        None => opts.timed("frequency response", || {
+            frequency::response(&p.structure, &p.damping, &p.inputs, &p.outputs, &omega)
+        })?,
     };
     if let Some(path) = &a.csv {
         frf.table().write_csv(path, opts.force)?;

@@ -18,6 +18,9 @@ struct Cli {
     /// Overwrite output files that already exist.
     #[arg(long, global = true)]
     force: bool,
+    /// Log the time each stage takes to stderr.
+    #[arg(long, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -52,7 +55,10 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
-    let opts = common::Options { force: cli.force };
+    let opts = common::Options {
+        force: cli.force,
+        verbose: cli.verbose,
+    };
     let result = match cli.command {
         Command::Modes(a) => modes::run(a, &opts),
         Command::Check(a) => check::run(a, &opts),

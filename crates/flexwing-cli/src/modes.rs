@@ -35,7 +35,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let count = a
         .count
         .unwrap_or(if avail <= 60 { avail } else { 10.min(avail) });
-    let modes = modal::solve(&s, Some(count))?;
+    let modes = opts.timed("modal analysis", || modal::solve(&s, Some(count)))?;
     if let Some(p) = &a.csv {
         modes.table().write_csv(p, opts.force)?;
     }

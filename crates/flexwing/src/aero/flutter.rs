@@ -302,8 +302,15 @@ impl FlutterProblem<'_> {
         let mut points = Vec::new();
         let mut prev = self.start(mode);
         let mut prev_u = 0.0;
+        // The root two speeds back, for a linear extrapolation of the starting guess.
+        let mut before: Option<(f64, c64)> = None;
         for &u in speeds {
-            let root = self.pk_solve(u, &prev)?;
+            let mut guess = prev.clone();
+            if let Some((u0, p0)) = before {
+                guess.p = prev.p + (prev.p - p0) * ((u - prev_u) / (prev_u - u0));
+            }
+            let root = self.pk_solve(u, &guess)?;
+            before = Some((prev_u, prev.p));
             // A flutter crossing passes smoothly through ζ = 0. A jump larger than MAX_ZETA_JUMP
             // between neighbouring speeds is a real root passing through zero (divergence,
             // ζ from +1 to −1) or a branch that lost its root: reported elsewhere or not at all.
