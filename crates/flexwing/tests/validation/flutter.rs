@@ -132,3 +132,158 @@ fn no_air_no_aeroelasticity() {
         }
     }
 }
+
+/// The strip operator against the classical coefficient form of Theodorsen's loads
+/// (Bisplinghoff, Ashley & Halfman, Aeroelasticity, 1955, eqs. 5-311/5-312), h down, L up:
+/// L = −πρb³ω²{L_h h/b + [L_α − L_h(½ + a)]α},
+/// M = πρb⁴ω²{[M_h − L_h(½ + a)]h/b + [M_α − (L_α + M_h)(½ + a) + L_h(½ + a)²]α},
+/// L_h = 1 − 2iC/k, L_α = ½ − i(1 + 2C)/k − 2C/k², M_h = ½, M_α = 3/8 − i/k. With v = −h and
+/// f = −A[v; φ] the four entries of A follow; they must agree to 1e-12 relative. Then a single
+/// element with rigid chordwise motion (rigid heave, rigid pitch) integrates exactly to A·l.
+#[test]
+fn strip_operator_matches_the_classical_coefficient_form() {
+    use flexwing::aero::strip::strip_coefficients;
+    use flexwing::faer::c64;
+    use flexwing::model::{Case, SegmentSpec, StripAero, SupportSpec};
+    let pi = std::f64::consts::PI;
+    let i = c64::new(0.0, 1.0);
+    for (k, a, b) in [
+        (0.05, -0.4, 0.9),
+        (0.3, -0.34, 0.9144),
+        (1.2, 0.2, 0.5),
+        (3.0, 0.0, 1.3),
+    ] {
+        let strip = StripAero {
+            chord_m: 2.0 * b,
+            elastic_axis: (a + 1.0) / 2.0,
+            lift_slope: 2.0 * pi,
+        };
+        let (rho, u) = (1.1, 120.0);
+        let w = k * u / b;
+        let got = strip_coefficients(&strip, rho, u, w, Theory::Unsteady);
+        let c = theodorsen(k);
+        let lh = 1.0 - 2.0 * i * c / k;
+        let la = 0.5 - i * (1.0 + 2.0 * c) / k - 2.0 * c / (k * k);
+        let (mh, ma) = (c64::new(0.5, 0.0), 0.375 - i / k);
+        let s3 = pi * rho * b.powi(3) * w * w;
+        let h = 0.5 + a;
+        let want = [
+            -s3 / b * lh,
+            s3 * (la - lh * h),
+            s3 * (mh - lh * h),
+            -s3 * b * (ma - (la + mh) * h + lh * h * h),
+        ];
+        for (n, (g, e)) in got.iter().zip(&want).enumerate() {
+            assert!(
+                (g - e).norm() <= 1e-12 * e.norm(),
+                "k {k}, a {a}, entry {n}: {g} vs {e}"
+            );
+        }
+    }
+    // One element, root kept (penalty support) so rigid motions are representable.
+    let l = 0.7;
+    let case = Case {
+        segments: vec![SegmentSpec {
+            length: l,
+            elements: 1,
+            ei: Some(1e4),
+            gj: Some(1e3),
+            m: Some(2.0),
+            j: Some(0.1),
+            chord: Some(1.2),
+            elastic_axis: Some(0.4),
+            ..Default::default()
+        }],
+        support: SupportSpec::Penalty {
+            stiffness_factor: 1e8,
+            mass_factor: 1.0,
+        },
+        ..Default::default()
+    };
+    let model = Model::from_case(&case).unwrap();
+    let s = assemble(&model);
+    let aero = AeroModel::new(
+        &model,
+        &s,
+        flexwing::faer::Mat::<f64>::identity(6, 6).as_ref(),
+        Theory::Unsteady,
+    )
+    .unwrap();
+    let (rho, u, w) = (1.2, 80.0, 30.0);
+    let big = aero.evaluate(rho, u, w);
+    let per_span = strip_coefficients(
+        &model.segments[0].aero.unwrap(),
+        rho,
+        u,
+        w,
+        Theory::Unsteady,
+    );
+    let heave = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0];
+    let pitch = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    let quad = |x: &[f64; 6], y: &[f64; 6]| -> c64 {
+        (0..6)
+            .map(|r| (0..6).map(|c| big[(r, c)] * (x[r] * y[c])).sum::<c64>())
+            .sum()
+    };
+    for (n, (x, y)) in [
+        (&heave, &heave),
+        (&heave, &pitch),
+        (&pitch, &heave),
+        (&pitch, &pitch),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let want = per_span[n] * l;
+        assert!(
+            (quad(x, y) - want).norm() <= 1e-12 * want.norm().max(1e-30),
+            "rigid block {n}"
+        );
+    }
+}
+
+/// Two independent routes to divergence agree: the p-k branch that becomes a real root crosses
+/// from ζ ≈ +1 to ζ ≈ −1 within one speed step of the static eigenproblem's U_D.
+#[test]
+fn pk_real_root_crosses_zero_at_the_divergence_speed() {
+    let g = goland(10);
+    let s = assemble(&g.model);
+    let n = s.len();
+    let phys = AeroModel::new(
+        &g.model,
+        &s,
+        faer::Mat::<f64>::identity(n, n).as_ref(),
+        Theory::Unsteady,
+    )
+    .unwrap();
+    let ud = divergence_speed(&phys, &s.stiffness().to_owned(), 1.225)
+        .unwrap()
+        .unwrap();
+    let nm = g.modes.len();
+    let p = FlutterProblem {
+        aero: &g.aero,
+        modes: &g.modes,
+        damping: faer::Mat::zeros(nm, nm),
+        g: 0.0,
+        rho: 1.225,
+    };
+    // From low speed, so the branches are followed continuously from the structural modes.
+    let speeds: Vec<f64> = (0..=250).map(|i| 50.0 + i as f64).collect();
+    let (branches, _) = p.pk(&speeds, 1e-3).unwrap();
+    let crossing = branches
+        .iter()
+        .find_map(|b| {
+            (1..b.damping.len())
+                .find(|&i| b.damping[i - 1] > 0.9 && b.damping[i] < -0.9)
+                .map(|i| (b.speed_m_s[i - 1], b.speed_m_s[i]))
+        })
+        .expect("a real root crosses zero");
+    eprintln!(
+        "p-k real root crosses zero in [{}, {}] m/s; static U_D {ud:.3} m/s",
+        crossing.0, crossing.1
+    );
+    assert!(
+        crossing.0 <= ud && ud <= crossing.1,
+        "crossing {crossing:?} vs U_D {ud}"
+    );
+}
