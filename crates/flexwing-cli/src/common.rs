@@ -8,6 +8,8 @@ use flexwing::model::Model;
 pub struct Options {
     pub force: bool,
     pub verbose: bool,
+    /// No progress bars (they are drawn only when stderr is a terminal anyway).
+    pub quiet: bool,
 }
 
 impl Options {

@@ -41,6 +41,12 @@ pub struct Args {
     altitude: Option<f64>,
     #[arg(long, value_enum, default_value_t = MethodArg::Pk)]
     method: MethodArg,
+    /// Density sweep START:STOP:N (kg/m³): the flutter and divergence speeds at each density.
+    #[arg(long, value_name = "START:STOP:N", conflicts_with_all = ["density", "altitude", "altitudes"], allow_hyphen_values = true)]
+    densities: Option<String>,
+    /// Altitude sweep START:STOP:N (m, ISA standard atmosphere).
+    #[arg(long, value_name = "START:STOP:N", conflicts_with_all = ["density", "altitude"], allow_hyphen_values = true)]
+    altitudes: Option<String>,
     /// Number of modes in the modal basis [default: 10, or all if fewer].
     #[arg(long)]
     modes: Option<usize>,
@@ -58,41 +64,158 @@ pub struct Args {
     plot: Option<PathBuf>,
 }
 
-fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {
+/// `START:STOP:N` (linear) within [min, max]; START < STOP, N >= 2.
+fn parse_range(text: &str, flag: &str, min: f64, max: f64) -> Result<Vec<f64>, Error> {
     let bad = |m: &str| {
         Error::from(
-            InputError::new("--speeds", format!("'{text}': {m}"))
-                .hint("START:STOP:N in m/s, e.g. 50:300:126"),
+            InputError::new(flag, format!("'{text}': {m}"))
+                .hint(format!("START:STOP:N within {min}..{max}")),
         )
     };
     let p: Vec<&str> = text.split(':').collect();
     if p.len() != 3 {
         return Err(bad("expected START:STOP:N"));
     }
-    let (a, b): (f64, f64) = (
-        p[0].trim()
-            .parse()
-            .map_err(|_| bad("START is not a number"))?,
-        p[1].trim()
-            .parse()
-            .map_err(|_| bad("STOP is not a number"))?,
-    );
+    let lo: f64 = p[0]
+        .trim()
+        .parse()
+        .map_err(|_| bad("START is not a number"))?;
+    let hi: f64 = p[1]
+        .trim()
+        .parse()
+        .map_err(|_| bad("STOP is not a number"))?;
     let n: usize = p[2]
         .trim()
         .parse()
         .map_err(|_| bad("N is not a whole number"))?;
-    if !(a > 0.0 && a.is_finite() && b.is_finite()) {
-        return Err(bad("speeds must be > 0 m/s"));
+    if !(lo.is_finite() && hi.is_finite()) || lo < min || hi > max {
+        return Err(bad(&format!("values must lie within {min}..{max}")));
     }
-    if b <= a {
+    if hi <= lo {
         return Err(bad("the range is empty or reversed"));
     }
     if !(2..=1_000_000).contains(&n) {
         return Err(bad("N must be 2..=1000000"));
     }
     Ok((0..n)
-        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
         .collect())
+}
+
+fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {
+    let v = parse_range(text, "--speeds", 0.0, 1e5)?;
+    if v[0] <= 0.0 {
+        return Err(
+            InputError::new("--speeds", format!("'{text}': speeds must be > 0 m/s")).into(),
+        );
+    }
+    Ok(v)
+}
+
+/// The result of one analysis at one density.
+struct Analysis {
+    rho: f64,
+    branches: Vec<Branch>,
+    points: Vec<FlutterPoint>,
+    divergence: Option<f64>,
+}
+
+/// Runs `analyse` at every (density, altitude) in parallel, with a progress bar on stderr when it
+/// is a terminal; prints the flutter boundary as a table or one JSON document.
+fn run_sweep(
+    a: &Args,
+    opts: &Options,
+    title: &str,
+    conditions: &[(f64, Option<f64>)],
+    u_hi: f64,
+    analyse: &(dyn Fn(f64) -> Result<Analysis, Error> + Sync),
+) -> Result<(), Error> {
+    use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+    use rayon::prelude::*;
+    let bar = if opts.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(conditions.len() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} conditions, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let results: Vec<Analysis> = opts.timed(
+        &format!("flutter boundary, {} conditions", conditions.len()),
+        || {
+            conditions
+                .par_iter()
+                .progress_with(bar)
+                .map(|(rho, _)| analyse(*rho))
+                .collect::<Result<Vec<_>, _>>()
+        },
+    )?;
+    let mut t = Table::new(&[
+        "density_kg_m3",
+        "altitude_m",
+        "flutter_speed_m_s",
+        "flutter_omega_rad_s",
+        "flutter_f_hz",
+        "flutter_k",
+        "divergence_speed_m_s",
+    ]);
+    for (r, (_, alt)) in results.iter().zip(conditions) {
+        let f = r.points.first();
+        let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+        t.push(vec![
+            r.rho.to_string(),
+            opt(*alt),
+            opt(f.map(|f| f.speed_m_s)),
+            opt(f.map(|f| f.omega_rad_s)),
+            opt(f.map(|f| f.omega_rad_s / (2.0 * std::f64::consts::PI))),
+            opt(f.map(|f| f.k)),
+            opt(r.divergence),
+        ]);
+    }
+    if let Some(path) = &a.csv {
+        t.write_csv(path, opts.force)?;
+    }
+    if a.json {
+        let method = if a.method == MethodArg::Pk { "pk" } else { "k" };
+        print_json(&json!({
+            "method": method,
+            "sweep": results.iter().zip(conditions).map(|(r, (_, alt))| json!({
+                "density_kg_m3": r.rho,
+                "altitude_m": alt,
+                "flutter": r.points.iter().map(flutter_json).collect::<Vec<_>>(),
+                "divergence": r.divergence.map(|u| json!({"speed_m_s": u})),
+            })).collect::<Vec<_>>(),
+        }));
+        return Ok(());
+    }
+    println!("{title} — flutter boundary ({} conditions)", results.len());
+    println!(
+        "  {:>12} {:>10} {:>12} {:>12} {:>12}",
+        "density", "altitude", "flutter_m_s", "f_hz", "diverg_m_s"
+    );
+    for row in &t.rows {
+        let cell = |i: usize, none: &str| {
+            if row[i].is_empty() {
+                none.to_string()
+            } else {
+                format!("{:.4}", row[i].parse::<f64>().unwrap_or(f64::NAN))
+            }
+        };
+        println!(
+            "  {:>12} {:>10} {:>12} {:>12} {:>12}",
+            cell(0, "-"),
+            cell(1, "-"),
+            cell(2, &format!("> {u_hi}")),
+            cell(4, "-"),
+            cell(6, "none")
+        );
+    }
+    Ok(())
+}
+
+fn flutter_json(f: &FlutterPoint) -> serde_json::Value {
+    json!({"speed_m_s": f.speed_m_s, "omega_rad_s": f.omega_rad_s, "f_hz": f.omega_rad_s / (2.0 * std::f64::consts::PI), "k": f.k, "branch": f.branch + 1, "label": f.label})
 }
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
@@ -132,6 +255,21 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         }
         (None, None) => flight.density_kg_m3,
     };
+    let sweep: Option<Vec<(f64, Option<f64>)>> = match (&a.densities, &a.altitudes) {
+        (Some(t), _) => Some(
+            parse_range(t, "--densities", 0.0, 10.0)?
+                .into_iter()
+                .map(|r| (r, None))
+                .collect(),
+        ),
+        (None, Some(t)) => Some(
+            parse_range(t, "--altitudes", -500.0, 20_000.0)?
+                .into_iter()
+                .map(|h| (isa_density(h), Some(h)))
+                .collect(),
+        ),
+        (None, None) => None,
+    };
     let speeds = match &a.speeds {
         Some(t) => parse_speeds(t)?,
         None => parse_speeds(&format!(
@@ -155,35 +293,62 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         DampingMatrix::Viscous(c) => (modes.shapes().transpose() * &c * modes.shapes(), 0.0),
         DampingMatrix::Hysteretic { g } => (flexwing::faer::Mat::zeros(n, n), g),
     };
-    let problem = FlutterProblem {
-        aero: &aero,
-        modes: &modes,
-        damping,
-        g,
-        rho,
-    };
-    let (u_lo, u_hi) = (speeds[0], *speeds.last().unwrap());
-    let (branches, points): (Vec<Branch>, Vec<FlutterPoint>) = match a.method {
-        MethodArg::Pk => opts.timed(
-            &format!("p-k sweep, {} speeds x {n} branches", speeds.len()),
-            || problem.pk(&speeds, 1e-3),
-        )?,
-        MethodArg::K => {
-            let k_hi = 1.5 * modes.omega_rad_s[n - 1] * aero.b_ref_m / u_lo;
-            let k_lo = 0.5 * modes.omega_rad_s[0] * aero.b_ref_m / u_hi;
-            let (b, p) = problem.k_method(k_hi, k_lo, speeds.len().max(200), 1e-3)?;
-            (
-                b,
-                p.into_iter()
-                    .filter(|f| f.speed_m_s >= u_lo && f.speed_m_s <= u_hi)
-                    .collect(),
-            )
-        }
-    };
     let identity = flexwing::faer::Mat::<f64>::identity(s.len(), s.len());
     let phys = AeroModel::new(&model, &s, identity.as_ref(), Theory::Steady)
         .expect("aerodynamic segments");
-    let divergence = divergence_speed(&phys, &s.stiffness().to_owned(), rho)?;
+    let stiffness = s.stiffness().to_owned();
+    let (u_lo, u_hi) = (speeds[0], *speeds.last().unwrap());
+    // One flutter and divergence analysis at density ρ.
+    let analyse = |rho: f64| -> Result<Analysis, Error> {
+        let problem = FlutterProblem {
+            aero: &aero,
+            modes: &modes,
+            damping: damping.clone(),
+            g,
+            rho,
+        };
+        let (branches, points) = match a.method {
+            MethodArg::Pk => problem.pk(&speeds, 1e-3)?,
+            MethodArg::K => {
+                let k_hi = 1.5 * modes.omega_rad_s[n - 1] * aero.b_ref_m / u_lo;
+                let k_lo = 0.5 * modes.omega_rad_s[0] * aero.b_ref_m / u_hi;
+                let (b, p) = problem.k_method(k_hi, k_lo, speeds.len().max(200), 1e-3)?;
+                (
+                    b,
+                    p.into_iter()
+                        .filter(|f| f.speed_m_s >= u_lo && f.speed_m_s <= u_hi)
+                        .collect(),
+                )
+            }
+        };
+        let divergence = divergence_speed(&phys, &stiffness, rho)?;
+        Ok(Analysis {
+            rho,
+            branches,
+            points,
+            divergence,
+        })
+    };
+    if let Some(conditions) = sweep {
+        return run_sweep(&a, opts, &model.title, &conditions, u_hi, &analyse);
+    }
+    let Analysis {
+        branches,
+        points,
+        divergence,
+        ..
+    } = opts.timed(
+        &format!(
+            "{} sweep, {} speeds x {n} branches",
+            if a.method == MethodArg::Pk {
+                "p-k"
+            } else {
+                "k"
+            },
+            speeds.len()
+        ),
+        || analyse(rho),
+    )?;
     let method = if a.method == MethodArg::Pk { "pk" } else { "k" };
     if let Some(path) = &a.csv {
         let mut t = Table::new(&[
@@ -222,7 +387,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         print_json(&json!({
             "method": method,
             "density_kg_m3": rho,
-            "flutter": points.iter().map(|f| json!({"speed_m_s": f.speed_m_s, "omega_rad_s": f.omega_rad_s, "f_hz": f.omega_rad_s / two_pi, "k": f.k, "branch": f.branch + 1, "label": f.label})).collect::<Vec<_>>(),
+            "flutter": points.iter().map(flutter_json).collect::<Vec<_>>(),
             "divergence": divergence.map(|u| json!({"speed_m_s": u})),
             "branches": branches.iter().map(|b| json!({"label": b.label, "speed_m_s": b.speed_m_s, "omega_rad_s": b.omega_rad_s, "damping": b.damping, "k": b.k})).collect::<Vec<_>>(),
         }));

@@ -21,6 +21,9 @@ struct Cli {
     /// Log the time each stage takes to stderr.
     #[arg(long, global = true)]
     verbose: bool,
+    /// No progress bars.
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -58,6 +61,7 @@ fn main() {
     let opts = common::Options {
         force: cli.force,
         verbose: cli.verbose,
+        quiet: cli.quiet,
     };
     let result = match cli.command {
         Command::Modes(a) => modes::run(a, &opts),

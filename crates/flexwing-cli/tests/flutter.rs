@@ -109,3 +109,65 @@ fn flutter_bad_input_exits_2() {
 fn goland() -> String {
     example("goland_wing.toml")
 }
+
+/// Density sweep: the divergence dynamic pressure ½ρU_D² is independent of ρ (a property of the
+/// static problem, to 1e-9), and the Goland flutter speed rises as the air thins (regression
+/// check of the sweep's JSON shape; physics validated in the library tests).
+#[test]
+fn density_and_altitude_sweeps() {
+    let o = run(&[
+        "--quiet",
+        "flutter",
+        &goland(),
+        "--densities",
+        "0.4:1.225:4",
+        "--speeds",
+        "50:500:181",
+        "--modes",
+        "6",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let sweep = v["sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), 4);
+    let q: Vec<f64> = sweep
+        .iter()
+        .map(|c| {
+            0.5 * c["density_kg_m3"].as_f64().unwrap()
+                * c["divergence"]["speed_m_s"].as_f64().unwrap().powi(2)
+        })
+        .collect();
+    for qi in &q {
+        assert!((qi - q[0]).abs() < 1e-9 * q[0], "{q:?}");
+    }
+    let uf: Vec<f64> = sweep
+        .iter()
+        .map(|c| c["flutter"][0]["speed_m_s"].as_f64().unwrap())
+        .collect();
+    assert!(
+        uf.windows(2).all(|w| w[0] > w[1]),
+        "flutter speed falls as density rises: {uf:?}"
+    );
+    let o = run(&[
+        "flutter",
+        &goland(),
+        "--altitudes",
+        "0:10000:3",
+        "--speeds",
+        "50:400:71",
+        "--modes",
+        "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("flutter boundary (3 conditions)"));
+    for bad in [
+        ["--densities", "1:0.5:3"],
+        ["--altitudes", "0:90000:3"],
+        ["--densities", "0.1:1:1"],
+    ] {
+        let o = run(&["flutter", &goland(), bad[0], bad[1]]);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(bad[0]));
+    }
+}

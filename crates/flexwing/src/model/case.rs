@@ -34,7 +34,7 @@ pub struct AeroSpec {
     /// Air density (kg/m³); or give `altitude`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub density: Option<f64>,
-    /// Geometric altitude in the ISA standard atmosphere (m), when `density` is not given.
+    /// Geopotential altitude in the ISA standard atmosphere (m), when `density` is not given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub altitude: Option<f64>,
     /// Lowest speed of the flutter sweep (m/s).

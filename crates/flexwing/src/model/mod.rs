@@ -284,7 +284,7 @@ pub fn paper_wing_case() -> Case {
     }
 }
 
-/// Density of the ISA standard atmosphere (kg/m³) at a geometric altitude (m), 0 to 20 km:
+/// Density of the ISA standard atmosphere (kg/m³) at a geopotential altitude (m), −0.5 to 20 km:
 /// troposphere T = 288.15 − 0.0065 h, isothermal 216.65 K above 11 km.
 pub fn isa_density(altitude_m: f64) -> f64 {
     const R: f64 = 287.053;
@@ -631,4 +631,22 @@ fn validate_damping(d: &DampingSpec) -> Result<Damping, InputError> {
             Damping::Modal(ModalDamping { per_mode, rest })
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    /// ISA densities at geopotential altitudes (U.S. Standard Atmosphere 1976, table I):
+    /// 1.2250 (0 m), 0.73612 (5 km), 0.36392 (11 km), 0.088035 (20 km); to 1e-4 relative.
+    #[test]
+    fn isa_density_matches_the_standard_table() {
+        for (h, rho) in [
+            (0.0, 1.2250),
+            (5000.0, 0.73612),
+            (11_000.0, 0.36392),
+            (20_000.0, 0.088035),
+        ] {
+            let got = super::isa_density(h);
+            assert!((got - rho).abs() / rho < 1e-4, "{h} m: {got} vs {rho}");
+        }
+    }
 }
