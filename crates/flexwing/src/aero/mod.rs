@@ -3,10 +3,13 @@
 //! Sign conventions (docs/aeroelastic.md): deflection v positive up, twist φ positive nose-up,
 //! CG offsets positive aft; damping ratio ζ negative = unstable.
 
+pub mod ase;
+pub mod flap;
 pub mod flutter;
 pub mod strip;
 pub mod theodorsen;
 
+pub use ase::{PlantInput, PlantOutput, default_channels, plant, statespace_flutter};
 pub use flutter::{Branch, FlutterPoint, FlutterProblem, Method, divergence_speed};
 pub use strip::AeroModel;
 pub use theodorsen::{Theory, theodorsen};

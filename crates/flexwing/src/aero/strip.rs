@@ -28,7 +28,28 @@ const BLOCKS: usize = 4; // vv, vφ, φv, φφ
 /// basis T (modes, or identity for physical coordinates).
 pub struct SegmentPatterns {
     pub aero: StripAero,
+    /// Index of the segment in the model.
+    pub segment: usize,
     patterns: [Mat<f64>; BLOCKS],
+}
+
+/// The strip-integral blocks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Block {
+    /// ∫ N_vᵀ N_v dx
+    VV = 0,
+    /// ∫ N_vᵀ N_φ dx
+    VPhi = 1,
+    /// ∫ N_φᵀ N_v dx
+    PhiV = 2,
+    /// ∫ N_φᵀ N_φ dx
+    PhiPhi = 3,
+}
+
+impl SegmentPatterns {
+    pub fn pattern(&self, b: Block) -> &Mat<f64> {
+        &self.patterns[b as usize]
+    }
 }
 
 /// The aerodynamic operator of a wing in a basis, ready to be evaluated at (ρ, U, ω).
@@ -84,7 +105,11 @@ impl AeroModel {
                 }
             }
             let patterns = glob.map(|g| t.transpose() * &g * t);
-            segments.push(SegmentPatterns { aero, patterns });
+            segments.push(SegmentPatterns {
+                aero,
+                segment: si,
+                patterns,
+            });
         }
         let b_ref_m = segments.first()?.aero.semichord_m();
         Some(AeroModel {

@@ -23,9 +23,36 @@ pub struct Case {
     pub support: SupportSpec,
     #[serde(default)]
     pub damping: DampingSpec,
+    /// Trailing-edge control surfaces.
+    #[serde(rename = "flap", default, skip_serializing_if = "Vec::is_empty")]
+    pub flaps: Vec<FlapSpec>,
+    /// Servo from flap command to flap angle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorSpec>,
     /// Flight condition for aeroelastic analyses.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub aero: Option<AeroSpec>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlapSpec {
+    /// Spanwise start of the flap from the root (m).
+    pub start: f64,
+    /// Spanwise end of the flap (m).
+    pub end: f64,
+    /// Hinge line as a fraction of the chord from the leading edge, 0 < hinge < 1.
+    pub hinge: f64,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// Bandwidth ω_a (rad/s) of the second-order servo β̈ + 2ζ_a ω_a β̇ + ω_a² β = ω_a² β_c.
+    pub omega: f64,
+    /// Damping ratio ζ_a (default 0.7).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zeta: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]

@@ -8,8 +8,8 @@ pub mod case;
 use std::path::Path;
 
 pub use case::{
-    AeroSpec, Case, DampingSpec, NodeSpec, PointMassSpec, SectionSpec, SegmentSpec, SupportSpec,
-    ZetaSpec,
+    ActuatorSpec, AeroSpec, Case, DampingSpec, FlapSpec, NodeSpec, PointMassSpec, SectionSpec,
+    SegmentSpec, SupportSpec, ZetaSpec,
 };
 
 use crate::error::{Error, InputError};
@@ -55,6 +55,29 @@ impl StripAero {
     pub fn a(&self) -> f64 {
         2.0 * self.elastic_axis - 1.0
     }
+}
+
+/// A trailing-edge flap over [start, end] along the span.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flap {
+    pub start_m: f64,
+    pub end_m: f64,
+    /// Hinge line, fraction of chord from the leading edge.
+    pub hinge: f64,
+}
+
+impl Flap {
+    /// Theodorsen's c: the hinge in semichords aft of mid-chord.
+    pub fn c(&self) -> f64 {
+        2.0 * self.hinge - 1.0
+    }
+}
+
+/// Second-order servo β̈ + 2ζω β̇ + ω² β = ω² β_c.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    pub omega_rad_s: f64,
+    pub zeta: f64,
 }
 
 /// Flight condition and default speed sweep.
@@ -141,6 +164,8 @@ pub struct Model {
     pub support: Support,
     pub damping: Damping,
     pub flight: Option<Flight>,
+    pub flaps: Vec<Flap>,
+    pub actuator: Actuator,
 }
 
 impl Model {
@@ -234,6 +259,55 @@ impl Model {
         };
         let damping = validate_damping(&case.damping)?;
         let flight = case.aero.as_ref().map(validate_flight).transpose()?;
+        let span = *node_x_m.last().unwrap();
+        let mut flaps = Vec::new();
+        for (i, f) in case.flaps.iter().enumerate() {
+            let p = format!("flap[{i}]");
+            finite(f.start, &format!("{p}.start"), "m")?;
+            finite(f.end, &format!("{p}.end"), "m")?;
+            if f.start < 0.0 || f.end > span * (1.0 + 1e-12) || f.end <= f.start {
+                return Err(InputError::new(
+                    format!("{p}.end"),
+                    format!(
+                        "flap span {}..{} m must lie inside the wing 0..{span} m, start < end",
+                        f.start, f.end
+                    ),
+                ));
+            }
+            finite(f.hinge, &format!("{p}.hinge"), "")?;
+            if !(f.hinge > 0.0 && f.hinge < 1.0) {
+                return Err(InputError::new(
+                    format!("{p}.hinge"),
+                    format!(
+                        "hinge must lie inside the chord (0 < x/c < 1), got {}",
+                        f.hinge
+                    ),
+                ));
+            }
+            let covered = segments_over(&segments, f.start, f.end.min(span));
+            if covered.iter().any(|&si| segments[si].aero.is_none()) {
+                return Err(InputError::new(
+                    format!("{p}.start"),
+                    "the flap spans a segment without chord (no aerodynamics)",
+                )
+                .hint("give chord and elastic_axis on every segment the flap covers"));
+            }
+            flaps.push(Flap {
+                start_m: f.start,
+                end_m: f.end.min(span),
+                hinge: f.hinge,
+            });
+        }
+        let actuator = match &case.actuator {
+            None => Actuator {
+                omega_rad_s: 100.0,
+                zeta: 0.7,
+            },
+            Some(a) => Actuator {
+                omega_rad_s: positive(a.omega, "actuator.omega", "rad/s")?,
+                zeta: positive(a.zeta.unwrap_or(0.7), "actuator.zeta", "")?,
+            },
+        };
         Ok(Model {
             title: case.title.clone().unwrap_or_else(|| "untitled wing".into()),
             description: case.description.clone().unwrap_or_default(),
@@ -244,6 +318,8 @@ impl Model {
             support,
             damping,
             flight,
+            flaps,
+            actuator,
         })
     }
 
@@ -281,7 +357,23 @@ pub fn paper_wing_case() -> Case {
         support: SupportSpec::Clamped,
         damping: DampingSpec::Rayleigh { a0: 1e-4, a1: 1e-4 },
         aero: None,
+        flaps: vec![],
+        actuator: None,
     }
+}
+
+/// Indices of the segments that overlap [a, b] (m).
+fn segments_over(segments: &[Segment], a: f64, b: f64) -> Vec<usize> {
+    let mut x0 = 0.0;
+    let mut out = Vec::new();
+    for (i, s) in segments.iter().enumerate() {
+        let x1 = x0 + s.length_m;
+        if x1 > a && x0 < b {
+            out.push(i);
+        }
+        x0 = x1;
+    }
+    out
 }
 
 /// Density of the ISA standard atmosphere (kg/m³) at a geopotential altitude (m), −0.5 to 20 km:

@@ -1,6 +1,7 @@
 //! Validation against analytic solutions and published tables. Each file is one case and cites
 //! its source; regression numbers live elsewhere and are labelled as such.
 
+mod ase;
 mod cantilever;
 mod damping;
 mod flutter;

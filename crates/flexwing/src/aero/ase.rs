@@ -1,0 +1,558 @@
+//! The aeroservoelastic plant: structure (modal) + time-domain strip aerodynamics (R. T. Jones'
+//! two-lag approximation of Theodorsen's C, Küssner's for the gust) + flap actuators, as one LTI
+//! state space at speed U and density ρ.
+//!
+//! Per aerodynamic segment (semichord b, elastic axis a, lift slope a₀), in the modal basis Φ:
+//! ```text
+//! (I + M_a) η̈ + (Ĉ_s + C_nc) η̇ + Ω² η = F_c + F_g + F_β
+//! F_c = a₀ρUb [½ r + A₁ z₁ + A₂ z₂],   żᵢ = (U/b) bᵢ (r − zᵢ)
+//! r   = D₁ η̇ + U D₀ η + g (T₁₀ U β/π + b T₁₁ β̇/(2π))          (3/4-chord downwash)
+//! F_g = a₀ρUb γ (½ z_g1 + ½ z_g2),     ż_gi = (U/b) b_gi (w_g − z_gi)
+//! β̈ + 2ζ_a ω_a β̇ + ω_a² β = ω_a² β_c
+//! ```
+//! with the strip integrals of `strip`: M_a = ρπ[b²P_vv + b³a(P_vφ + P_φv) + b⁴(⅛ + a²)P_φφ],
+//! C_nc = ρU[−πb²P_vφ + πb³(½ − a)P_φφ], D₁ = −P_vv + b(½ − a)P_vφ − b(a + ½)P_φv
+//! + b²(a + ½)(½ − a)P_φφ, D₀ = P_vφ + b(a + ½)P_φφ; g, γ the load vectors ∫(N_vᵀ + b(a + ½)N_φᵀ)
+//! over the flap and over the segment; F_β the flap's non-circulatory loads (`flap`). In the
+//! frequency domain the circulatory part is exactly the strip operator of `strip` with C replaced
+//! by Jones' C.
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef};
+
+use super::flap::{JONES_KUSSNER, JONES_WAGNER, flap_coefficients};
+use super::strip::{AeroModel, Block};
+use super::theodorsen::Theory;
+use crate::assembly::{Dof, Quantity, Structure, channels};
+use crate::element::hermite;
+use crate::error::{Error, InputError};
+use crate::modal::Modes;
+use crate::model::Model;
+use crate::statespace::StateSpace;
+
+/// A plant input.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlantInput {
+    /// Command of flap `k` (0-based), rad.
+    FlapCommand(usize),
+    /// Vertical gust velocity, positive up (m/s), uniform over the span.
+    Gust,
+    /// A generalized force on an equation (N or N·m).
+    Force { eq: usize, label: String },
+}
+
+/// A plant output.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlantOutput {
+    Dof {
+        eq: usize,
+        quantity: Quantity,
+        label: String,
+    },
+    /// Angle of flap `k` (rad).
+    FlapAngle(usize),
+    /// Root bending moment EI v''(0) (N·m), positive when the tip bends up.
+    RootBendingMoment,
+    /// Root torque GJ φ'(0) (N·m), positive nose-up twist growing outboard.
+    RootTorque,
+}
+
+impl PlantInput {
+    pub fn label(&self) -> String {
+        match self {
+            PlantInput::FlapCommand(k) => format!("flap{}.command", k + 1),
+            PlantInput::Gust => "gust".into(),
+            PlantInput::Force { label, .. } => label.clone(),
+        }
+    }
+    /// `flapN` / `flapN.command`, `gust`, or a force `NODE.DOF`.
+    pub fn parse(text: &str, model: &Model, s: &Structure) -> Result<PlantInput, InputError> {
+        let t = text.trim().to_ascii_lowercase();
+        if t == "gust" {
+            return Ok(PlantInput::Gust);
+        }
+        if let Some(k) = flap_index(&t, ".command", model.flaps.len())
+            .map_err(|m| InputError::new("--input", format!("'{text}': {m}")))?
+        {
+            return Ok(PlantInput::FlapCommand(k));
+        }
+        let ch = channels::parse_input(text, &s.dofs)?;
+        Ok(PlantInput::Force {
+            eq: ch.eq,
+            label: ch.label,
+        })
+    }
+}
+
+impl PlantOutput {
+    pub fn label(&self) -> String {
+        match self {
+            PlantOutput::Dof { label, .. } => label.clone(),
+            PlantOutput::FlapAngle(k) => format!("flap{}.angle", k + 1),
+            PlantOutput::RootBendingMoment => "root.bending_moment".into(),
+            PlantOutput::RootTorque => "root.torque".into(),
+        }
+    }
+    /// `flapN[.angle]`, `root.bending_moment`, `root.torque`, or `NODE.DOF[.disp|.vel|.acc]`.
+    pub fn parse(text: &str, model: &Model, s: &Structure) -> Result<PlantOutput, InputError> {
+        let t = text.trim().to_ascii_lowercase();
+        match t.as_str() {
+            "root.bending_moment" | "root.moment" => return Ok(PlantOutput::RootBendingMoment),
+            "root.torque" => return Ok(PlantOutput::RootTorque),
+            _ => {}
+        }
+        if let Some(k) = flap_index(&t, ".angle", model.flaps.len())
+            .map_err(|m| InputError::new("--output", format!("'{text}': {m}")))?
+        {
+            return Ok(PlantOutput::FlapAngle(k));
+        }
+        let ch = channels::parse_output(text, &s.dofs)?;
+        Ok(PlantOutput::Dof {
+            eq: ch.eq,
+            quantity: ch.quantity,
+            label: ch.label,
+        })
+    }
+}
+
+/// `flapN` or `flapN<suffix>` → Some(N − 1); other text → None.
+fn flap_index(t: &str, suffix: &str, n_flaps: usize) -> Result<Option<usize>, String> {
+    let Some(rest) = t.strip_prefix("flap") else {
+        return Ok(None);
+    };
+    let num = rest.strip_suffix(suffix).unwrap_or(rest);
+    let k: usize = if num.is_empty() {
+        1
+    } else {
+        num.parse()
+            .map_err(|_| format!("'{num}' is not a flap number"))?
+    };
+    if k == 0 || k > n_flaps {
+        return Err(format!("flap {k} does not exist (the case has {n_flaps})"));
+    }
+    Ok(Some(k - 1))
+}
+
+/// The default channels: every flap command and the gust in; tip acceleration and twist, every
+/// flap angle, root bending moment and root torque out.
+pub fn default_channels(
+    model: &Model,
+    s: &Structure,
+) -> Result<(Vec<PlantInput>, Vec<PlantOutput>), InputError> {
+    let mut inputs: Vec<PlantInput> = (0..model.flaps.len())
+        .map(PlantInput::FlapCommand)
+        .collect();
+    inputs.push(PlantInput::Gust);
+    let mut outputs = vec![
+        PlantOutput::parse("tip.v.acc", model, s)?,
+        PlantOutput::parse("tip.phi", model, s)?,
+    ];
+    outputs.extend((0..model.flaps.len()).map(PlantOutput::FlapAngle));
+    outputs.push(PlantOutput::RootBendingMoment);
+    outputs.push(PlantOutput::RootTorque);
+    Ok((inputs, outputs))
+}
+
+/// ∫_{x_a}^{x_b} N_vᵀ dx and ∫ N_φᵀ dx over the equations of `s`, projected on the basis `t`.
+fn load_vectors(
+    model: &Model,
+    s: &Structure,
+    t: MatRef<'_, f64>,
+    xa: f64,
+    xb: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = s.len();
+    let (mut nv, mut np) = (vec![0.0; n], vec![0.0; n]);
+    // 3-point Gauss–Legendre: exact for the cubic Hermite functions.
+    let g = [
+        (-(0.6f64).sqrt(), 5.0 / 9.0),
+        (0.0, 8.0 / 9.0),
+        ((0.6f64).sqrt(), 5.0 / 9.0),
+    ];
+    for (e, el) in model.elements.iter().enumerate() {
+        let (x0, x1) = (model.node_x_m[e], model.node_x_m[e + 1]);
+        let (lo, hi) = (xa.max(x0), xb.min(x1));
+        if hi <= lo {
+            continue;
+        }
+        let l = el.length_m;
+        for (xg, w) in g {
+            let x = 0.5 * (lo + hi) + 0.5 * (hi - lo) * xg;
+            let wt = 0.5 * (hi - lo) * w;
+            let xi = (x - x0) / l;
+            let h = hermite(xi, l);
+            let shape_v = [
+                (e, Dof::V, h[0]),
+                (e, Dof::Theta, h[1]),
+                (e + 1, Dof::V, h[2]),
+                (e + 1, Dof::Theta, h[3]),
+            ];
+            for (node, dof, val) in shape_v {
+                if let Some(q) = s.dofs.eq(node, dof) {
+                    nv[q] += wt * val;
+                }
+            }
+            for (node, val) in [(e, 1.0 - xi), (e + 1, xi)] {
+                if let Some(q) = s.dofs.eq(node, Dof::Phi) {
+                    np[q] += wt * val;
+                }
+            }
+        }
+    }
+    let proj = |v: &[f64]| -> Vec<f64> {
+        (0..t.ncols())
+            .map(|j| (0..n).map(|i| t[(i, j)] * v[i]).sum())
+            .collect()
+    };
+    (proj(&nv), proj(&np))
+}
+
+/// Span range [x0, x1] of a model segment.
+fn segment_range(model: &Model, seg: usize) -> (f64, f64) {
+    let x0: f64 = model.segments[..seg].iter().map(|s| s.length_m).sum();
+    (x0, x0 + model.segments[seg].length_m)
+}
+
+/// Builds the plant at speed `u` (m/s, > 0) and density `rho` in the basis of `modes`, with the
+/// structural viscous damping `c_struct` (physical).
+pub fn plant(
+    model: &Model,
+    s: &Structure,
+    modes: &Modes,
+    c_struct: &Mat<f64>,
+    u: f64,
+    rho: f64,
+    inputs: &[PlantInput],
+    outputs: &[PlantOutput],
+) -> Result<StateSpace, Error> {
+    if !(u > 0.0 && u.is_finite()) {
+        return Err(InputError::new("--speed", format!("speed must be > 0 m/s, got {u}")).into());
+    }
+    let phi = modes.shapes();
+    let n = modes.len();
+    let aero = AeroModel::new(model, s, phi, Theory::Unsteady).ok_or_else(|| {
+        Error::from(
+            InputError::new("segment.chord", "the case has no aerodynamic data")
+                .hint("give chord and elastic_axis on the segments"),
+        )
+    })?;
+    let nseg = aero.segments.len();
+    let nflap = model.flaps.len();
+    // State layout.
+    let (i_eta, i_deta) = (0, n);
+    let i_lag = |sg: usize, lag: usize| 2 * n + (2 * sg + lag) * n;
+    let i_gust = |sg: usize, lag: usize| 2 * n + 2 * nseg * n + 2 * sg + lag;
+    let i_flap = |f: usize| 2 * n + 2 * nseg * n + 2 * nseg + 2 * f;
+    let nx = 2 * n + 2 * nseg * n + 2 * nseg + 2 * nflap;
+    let nu = inputs.len();
+    let u_col = |want: &PlantInput| inputs.iter().position(|i| i == want);
+    let (om_a, ze_a) = (model.actuator.omega_rad_s, model.actuator.zeta);
+    // Generalized-force rows F = Fx x + Fu u (n rows), and the mass I + Σ M_a.
+    let mut fx = Mat::<f64>::zeros(n, nx);
+    let mut fu = Mat::<f64>::zeros(n, nu);
+    let mut a = Mat::<f64>::zeros(nx, nx);
+    let mut b = Mat::<f64>::zeros(nx, nu);
+    let mut mtot = Mat::<f64>::identity(n, n);
+    let cs = phi.transpose() * c_struct * phi;
+    for i in 0..n {
+        fx[(i, i_eta + i)] -= modes.omega_rad_s[i].powi(2);
+        for j in 0..n {
+            fx[(i, i_deta + j)] -= cs[(i, j)];
+        }
+    }
+    for (sg, seg) in aero.segments.iter().enumerate() {
+        let st = seg.aero;
+        let (bs, aa, a0) = (st.semichord_m(), st.a(), st.lift_slope);
+        let pi = std::f64::consts::PI;
+        let p = |blk| seg.pattern(blk);
+        let (pvv, pvp, ppv, ppp) = (
+            p(Block::VV),
+            p(Block::VPhi),
+            p(Block::PhiV),
+            p(Block::PhiPhi),
+        );
+        let circ = a0 * rho * u * bs;
+        let (range0, range1) = segment_range(model, seg.segment);
+        let (gv, gp) = load_vectors(model, s, phi, range0, range1);
+        let gamma: Vec<f64> = (0..n).map(|i| gv[i] + bs * (aa + 0.5) * gp[i]).collect();
+        for i in 0..n {
+            for j in 0..n {
+                mtot[(i, j)] += rho
+                    * pi
+                    * (bs * bs * pvv[(i, j)]
+                        + bs.powi(3) * aa * (pvp[(i, j)] + ppv[(i, j)])
+                        + bs.powi(4) * (0.125 + aa * aa) * ppp[(i, j)]);
+                let cnc = rho
+                    * u
+                    * (-pi * bs * bs * pvp[(i, j)] + pi * bs.powi(3) * (0.5 - aa) * ppp[(i, j)]);
+                let d1 = -pvv[(i, j)] + bs * (0.5 - aa) * pvp[(i, j)]
+                    - bs * (aa + 0.5) * ppv[(i, j)]
+                    + bs * bs * (aa + 0.5) * (0.5 - aa) * ppp[(i, j)];
+                let d0 = pvp[(i, j)] + bs * (aa + 0.5) * ppp[(i, j)];
+                fx[(i, i_deta + j)] += -cnc + circ * 0.5 * d1;
+                fx[(i, i_eta + j)] += circ * 0.5 * u * d0;
+                for (lag, (ai, bi)) in JONES_WAGNER.iter().enumerate() {
+                    // Lag rows: ż = (U/b) bᵢ (r − z).
+                    let rate = u / bs * bi;
+                    a[(i_lag(sg, lag) + i, i_deta + j)] += rate * d1;
+                    a[(i_lag(sg, lag) + i, i_eta + j)] += rate * u * d0;
+                    if i == j {
+                        a[(i_lag(sg, lag) + i, i_lag(sg, lag) + i)] -= rate;
+                        fx[(i, i_lag(sg, lag) + i)] += circ * ai;
+                    }
+                }
+            }
+            for (lag, (ai, _)) in JONES_KUSSNER.iter().enumerate() {
+                fx[(i, i_gust(sg, lag))] += circ * ai * gamma[i];
+            }
+        }
+        for (lag, (_, bi)) in JONES_KUSSNER.iter().enumerate() {
+            let rate = u / bs * bi;
+            a[(i_gust(sg, lag), i_gust(sg, lag))] = -rate;
+            if let Some(col) = u_col(&PlantInput::Gust) {
+                b[(i_gust(sg, lag), col)] = rate;
+            }
+        }
+        for (f, flap) in model.flaps.iter().enumerate() {
+            let (lo, hi) = (flap.start_m.max(range0), flap.end_m.min(range1));
+            if hi <= lo {
+                continue;
+            }
+            let (hv, hp) = load_vectors(model, s, phi, lo, hi);
+            let g: Vec<f64> = (0..n).map(|i| hv[i] + bs * (aa + 0.5) * hp[i]).collect();
+            let fc = flap_coefficients(bs, aa, flap.c(), rho, u);
+            // β̈ = ω²β_c − ω²β − 2ζωβ̇.
+            let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
+            let cmd = u_col(&PlantInput::FlapCommand(f));
+            for i in 0..n {
+                let lift = |k: usize| hv[i] * fc.lift_nc[k] + hp[i] * fc.moment_nc[k];
+                let acc = lift(2);
+                fx[(i, ib)] += lift(0) + circ * 0.5 * g[i] * fc.downwash[0] - acc * om_a * om_a;
+                fx[(i, ibd)] +=
+                    lift(1) + circ * 0.5 * g[i] * fc.downwash[1] - acc * 2.0 * ze_a * om_a;
+                if let Some(col) = cmd {
+                    fu[(i, col)] += acc * om_a * om_a;
+                }
+                for (lag, (_, bi)) in JONES_WAGNER.iter().enumerate() {
+                    let rate = u / bs * bi;
+                    a[(i_lag(sg, lag) + i, ib)] += rate * g[i] * fc.downwash[0];
+                    a[(i_lag(sg, lag) + i, ibd)] += rate * g[i] * fc.downwash[1];
+                }
+            }
+        }
+    }
+    for (k, inp) in inputs.iter().enumerate() {
+        if let PlantInput::Force { eq, .. } = inp {
+            for i in 0..n {
+                fu[(i, k)] += phi[(*eq, i)];
+            }
+        }
+    }
+    // Actuator rows.
+    for f in 0..nflap {
+        let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
+        a[(ib, ibd)] = 1.0;
+        a[(ibd, ib)] = -om_a * om_a;
+        a[(ibd, ibd)] = -2.0 * ze_a * om_a;
+        if let Some(col) = u_col(&PlantInput::FlapCommand(f)) {
+            b[(ibd, col)] = om_a * om_a;
+        }
+    }
+    // η rows.
+    let llt = mtot
+        .llt(faer::Side::Lower)
+        .map_err(|_| Error::NotPositiveDefinite {
+            matrix: "structural + apparent mass",
+            free_dofs: n,
+        })?;
+    let ax = llt.solve(&fx);
+    let bx = llt.solve(&fu);
+    for i in 0..n {
+        a[(i_eta + i, i_deta + i)] = 1.0;
+        for j in 0..nx {
+            a[(i_deta + i, j)] = ax[(i, j)];
+        }
+        for j in 0..nu {
+            b[(i_deta + i, j)] = bx[(i, j)];
+        }
+    }
+    // Outputs.
+    let ny = outputs.len();
+    let mut c = Mat::<f64>::zeros(ny, nx);
+    let mut d = Mat::<f64>::zeros(ny, nu);
+    let root = root_rows(model, s, phi);
+    for (r, o) in outputs.iter().enumerate() {
+        match o {
+            PlantOutput::Dof { eq, quantity, .. } => {
+                let row = phi.row(*eq);
+                match quantity {
+                    Quantity::Disp => (0..n).for_each(|j| c[(r, i_eta + j)] = row[j]),
+                    Quantity::Vel => (0..n).for_each(|j| c[(r, i_deta + j)] = row[j]),
+                    Quantity::Acc => {
+                        for j in 0..nx {
+                            c[(r, j)] = (0..n).map(|k| row[k] * a[(i_deta + k, j)]).sum();
+                        }
+                        for j in 0..nu {
+                            d[(r, j)] = (0..n).map(|k| row[k] * b[(i_deta + k, j)]).sum();
+                        }
+                    }
+                }
+            }
+            PlantOutput::FlapAngle(f) => c[(r, i_flap(*f))] = 1.0,
+            PlantOutput::RootBendingMoment => (0..n).for_each(|j| c[(r, i_eta + j)] = root.0[j]),
+            PlantOutput::RootTorque => (0..n).for_each(|j| c[(r, i_eta + j)] = root.1[j]),
+        }
+    }
+    let mut states: Vec<String> = (0..n)
+        .map(|i| format!("eta{}:{}", i + 1, modes.names[i]))
+        .collect();
+    states.extend((0..n).map(|i| format!("etadot{}:{}", i + 1, modes.names[i])));
+    for sg in 0..nseg {
+        for lag in 0..2 {
+            states.extend((0..n).map(|i| {
+                format!(
+                    "lag{}:seg{}:mode{}",
+                    lag + 1,
+                    aero.segments[sg].segment + 1,
+                    i + 1
+                )
+            }));
+        }
+    }
+    for sg in 0..nseg {
+        for lag in 0..2 {
+            states.push(format!(
+                "gustlag{}:seg{}",
+                lag + 1,
+                aero.segments[sg].segment + 1
+            ));
+        }
+    }
+    for f in 0..nflap {
+        states.push(format!("flap{}.angle", f + 1));
+        states.push(format!("flap{}.rate", f + 1));
+    }
+    Ok(StateSpace {
+        a,
+        b,
+        c,
+        d,
+        dt: 0.0,
+        states,
+        inputs: inputs.iter().map(PlantInput::label).collect(),
+        outputs: outputs.iter().map(PlantOutput::label).collect(),
+    })
+}
+
+/// Rows mapping η to the root bending moment EI v''(0) and root torque GJ φ'(0) of element 0.
+fn root_rows(model: &Model, s: &Structure, phi: MatRef<'_, f64>) -> (Vec<f64>, Vec<f64>) {
+    let el = model.elements[0];
+    let (l, ei, gj) = (el.length_m, el.props.ei, el.props.gj);
+    // v''(0) = [−6/L², −4/L, 6/L², −2/L]·[v₁, θ₁, v₂, θ₂]; φ'(0) = (φ₂ − φ₁)/L.
+    let bend = [
+        (0, Dof::V, -6.0 / (l * l)),
+        (0, Dof::Theta, -4.0 / l),
+        (1, Dof::V, 6.0 / (l * l)),
+        (1, Dof::Theta, -2.0 / l),
+    ];
+    let tors = [(0, Dof::Phi, -1.0 / l), (1, Dof::Phi, 1.0 / l)];
+    let n = phi.ncols();
+    let row = |terms: &[(usize, Dof, f64)], k: f64| -> Vec<f64> {
+        (0..n)
+            .map(|j| {
+                terms
+                    .iter()
+                    .filter_map(|(node, dof, w)| {
+                        s.dofs.eq(*node, *dof).map(|q| k * w * phi[(q, j)])
+                    })
+                    .sum()
+            })
+            .collect()
+    };
+    (row(&bend, ei), row(&tors, gj))
+}
+
+/// Open-loop stability boundary of the plant: at each speed the poles of A; flutter where the
+/// largest real part of the oscillatory poles (Im λ > 0) changes sign from negative to
+/// positive, refined by bisection to `tol_m_s`. Returns the poles at each speed and the points.
+pub fn statespace_flutter(
+    model: &Model,
+    s: &Structure,
+    modes: &Modes,
+    c_struct: &Mat<f64>,
+    rho: f64,
+    speeds: &[f64],
+    tol_m_s: f64,
+) -> Result<(Vec<Vec<faer::c64>>, Vec<super::FlutterPoint>), Error> {
+    use rayon::prelude::*;
+    let poles_at = |u: f64| -> Result<Vec<faer::c64>, Error> {
+        plant(model, s, modes, c_struct, u, rho, &[], &[])?.poles()
+    };
+    // The least stable oscillatory pole.
+    let critical = |p: &[faer::c64]| -> faer::c64 {
+        p.iter()
+            .filter(|l| l.im > 1e-6 * l.norm())
+            .copied()
+            .max_by(|a, b| a.re.total_cmp(&b.re))
+            .unwrap_or(faer::c64::new(f64::NEG_INFINITY, 0.0))
+    };
+    let all: Vec<Vec<faer::c64>> = speeds
+        .par_iter()
+        .map(|&u| poles_at(u))
+        .collect::<Result<_, _>>()?;
+    let mut points = Vec::new();
+    for i in 1..speeds.len() {
+        let (c0, c1) = (critical(&all[i - 1]), critical(&all[i]));
+        if c0.re < 0.0 && c1.re >= 0.0 {
+            let (mut lo, mut hi) = (speeds[i - 1], speeds[i]);
+            let (mut plo, mut phi_) = (c0, c1);
+            while hi - lo > tol_m_s {
+                let mid = 0.5 * (lo + hi);
+                let c = critical(&poles_at(mid)?);
+                if c.re < 0.0 {
+                    (lo, plo) = (mid, c);
+                } else {
+                    (hi, phi_) = (mid, c);
+                }
+            }
+            let f = if plo.re != phi_.re {
+                -plo.re / (phi_.re - plo.re)
+            } else {
+                0.5
+            };
+            let speed = lo + f * (hi - lo);
+            let omega = plo.im + f * (phi_.im - plo.im);
+            // The branch: follow the critical pole down the speed grid by continuity to the
+            // lowest speed, then take the structural mode nearest in frequency there.
+            let mut cur = c1;
+            for poles in all[..i].iter().rev() {
+                cur = poles
+                    .iter()
+                    .copied()
+                    .filter(|l| l.im > 0.0)
+                    .min_by(|a, b| (*a - cur).norm().total_cmp(&(*b - cur).norm()))
+                    .unwrap_or(cur);
+            }
+            let branch = (0..modes.len())
+                .min_by(|&a, &b| {
+                    (modes.omega_rad_s[a] - cur.im)
+                        .abs()
+                        .total_cmp(&(modes.omega_rad_s[b] - cur.im).abs())
+                })
+                .unwrap_or(0);
+            let b_ref = model
+                .segments
+                .iter()
+                .find_map(|s| s.aero)
+                .map_or(1.0, |a| a.semichord_m());
+            points.push(super::FlutterPoint {
+                speed_m_s: speed,
+                omega_rad_s: omega,
+                k: omega * b_ref / speed,
+                branch,
+                label: format!("{} {}", modes.names[branch], modes.labels[branch].as_str()),
+            });
+        }
+    }
+    Ok((all, points))
+}

@@ -1,0 +1,337 @@
+//! The aeroservoelastic plant: Jones' approximation, flap theory, and the plant against the
+//! frequency-domain p-k solution of the same wing.
+
+use flexwing::aero::flap::{flap_coefficients, jones_theodorsen};
+use flexwing::aero::{
+    FlutterProblem, PlantInput, PlantOutput, plant, statespace_flutter, theodorsen,
+};
+use flexwing::assembly::{assemble, damping_matrix};
+use flexwing::faer::{Mat, c64};
+use flexwing::modal;
+use flexwing::model::Model;
+use flexwing::statespace::{self, Coordinates};
+use flexwing::time::{self, Hold};
+
+fn goland() -> (Model, flexwing::assembly::Structure, modal::Modes, Mat<f64>) {
+    let model = Model::load(&super::example("goland_wing.toml")).unwrap();
+    let s = assemble(&model);
+    let modes = modal::solve(&s, Some(10)).unwrap();
+    let c = damping_matrix(&s, &model.damping)
+        .unwrap()
+        .viscous("test")
+        .unwrap()
+        .clone();
+    (model, s, modes, c)
+}
+
+/// R. T. Jones' two-lag C(k) (Jones 1938, NACA Report 629) against the exact Theodorsen function
+/// over 0 ≤ k ≤ 2: the published accuracy is about 1–2 %; measured maximum 0.0145 at k ≈ 0.41.
+#[test]
+fn jones_approximation_is_within_its_published_error() {
+    let worst = (0..=2000)
+        .map(|i| i as f64 * 1e-3)
+        .map(|k| (jones_theodorsen(k) - theodorsen(k)).norm())
+        .fold(0.0, f64::max);
+    eprintln!("Jones vs Theodorsen, 0 <= k <= 2: max |ΔC| = {worst:.4}");
+    assert!(worst < 0.015, "{worst}");
+    assert!((jones_theodorsen(0.0).re - 1.0).abs() < 1e-15);
+}
+
+/// Steady flap loads against Glauert's thin-airfoil results (Abbott & von Doenhoff §4.5), with the
+/// hinge at x_h/c = (1 − cos θ_h)/2: C_L,δ = 2(π − θ_h + sin θ_h), C_m,c/4,δ = −½ sin θ_h (1 − cos θ_h),
+/// and moments about any elastic axis obtained by transfer; to 1e-6.
+#[test]
+fn steady_flap_loads_equal_thin_airfoil_theory() {
+    let pi = std::f64::consts::PI;
+    for hinge in [0.6f64, 0.75, 0.8, 0.9] {
+        let th = (1.0 - 2.0 * hinge).acos();
+        let (cl, cm) = (
+            2.0 * (pi - th + th.sin()),
+            -0.5 * th.sin() * (1.0 - th.cos()),
+        );
+        for a in [-0.5, -0.34, 0.1] {
+            let (b, rho, u) = (0.9, 1.2, 50.0);
+            let f = flap_coefficients(b, a, 2.0 * hinge - 1.0, rho, u);
+            // Steady: C(0) = 1, lift = a₀ρUb Q_β, moment = nc + a₀ρUb²(a + ½) Q_β, a₀ = 2π.
+            let q = 0.5 * rho * u * u;
+            let lift = 2.0 * pi * rho * u * b * f.downwash[0];
+            let moment = f.moment_nc[0] + lift * b * (a + 0.5);
+            let want_m = q * (2.0 * b).powi(2) * cm + lift * b * (a + 0.5);
+            assert!(
+                (lift / (q * 2.0 * b) - cl).abs() < 1e-6 * cl,
+                "hinge {hinge}: C_L,δ {} vs {cl}",
+                lift / (q * 2.0 * b)
+            );
+            assert!(
+                (moment - want_m).abs() < 1e-6 * want_m.abs().max(q),
+                "hinge {hinge}, a {a}: moment {moment} vs {want_m}"
+            );
+        }
+    }
+}
+
+/// Plant poles against the p-k roots of the same wing (Goland, 10 modes) at several speeds: the
+/// two differ by Jones' C versus the exact C(k) and by p-k's harmonic assumption, which makes its
+/// damping exact only at ζ = 0 and an approximation for small ζ (Hassig 1971; Rodden & Bellinger
+/// 1982). On every lightly damped root (p-k ζ ≤ 0.08) they agree to 1 % in frequency and 0.01 in
+/// damping ratio; the heavily damped bending root (ζ = 0.10–0.37 here) is printed, not asserted:
+/// there p-k itself is not accurate.
+#[test]
+fn plant_poles_match_pk_roots() {
+    let (model, s, modes, c) = goland();
+    let aero = flexwing::aero::AeroModel::new(
+        &model,
+        &s,
+        modes.shapes(),
+        flexwing::aero::Theory::Unsteady,
+    )
+    .unwrap();
+    let p = FlutterProblem {
+        aero: &aero,
+        modes: &modes,
+        damping: Mat::zeros(10, 10),
+        g: 0.0,
+        rho: 1.225,
+    };
+    let speeds = [60.0, 100.0, 130.0];
+    let grid: Vec<f64> = (0..=26)
+        .map(|i| 5.0 * i as f64 + 2.0)
+        .filter(|u| *u <= 130.0)
+        .chain(speeds)
+        .collect::<Vec<_>>();
+    let mut grid = grid;
+    grid.sort_by(f64::total_cmp);
+    grid.dedup();
+    let (branches, _) = p.pk(&grid, 1e-3).unwrap();
+    let mut checked = 0;
+    for &u in &speeds {
+        let poles = plant(&model, &s, &modes, &c, u, 1.225, &[], &[])
+            .unwrap()
+            .poles()
+            .unwrap();
+        let k = grid.iter().position(|g| *g == u).unwrap();
+        for b in branches.iter().take(4) {
+            let (w, z) = (b.omega_rad_s[k], b.damping[k]);
+            let target = c64::new(-z * w / (1.0 - z * z).sqrt(), w);
+            let best = poles
+                .iter()
+                .filter(|l| l.im > 0.0)
+                .min_by(|x, y| (**x - target).norm().total_cmp(&(**y - target).norm()))
+                .unwrap();
+            let (wp, zp) = (best.im, -best.re / best.norm());
+            eprintln!(
+                "U {u}: branch {} p-k {w:.3} rad/s ζ {z:.4} | plant {wp:.3} rad/s ζ {zp:.4}",
+                b.label
+            );
+            if z.abs() <= 0.08 {
+                assert!(
+                    (wp - w).abs() / w < 0.01,
+                    "U {u} {}: ω {wp} vs {w}",
+                    b.label
+                );
+                assert!((zp - z).abs() < 0.01, "U {u} {}: ζ {zp} vs {z}", b.label);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 9, "only {checked} lightly damped roots compared");
+}
+
+/// The state-space flutter speed within 1.5 % of the p-k flutter speed (137.00 m/s).
+#[test]
+fn statespace_flutter_speed_matches_pk() {
+    let (model, s, modes, c) = goland();
+    let speeds: Vec<f64> = (0..=20).map(|i| 100.0 + 5.0 * i as f64).collect();
+    let (_, pts) = statespace_flutter(&model, &s, &modes, &c, 1.225, &speeds, 1e-3).unwrap();
+    let f = &pts[0];
+    eprintln!(
+        "state-space flutter: {:.3} m/s, {:.3} rad/s ({})",
+        f.speed_m_s, f.omega_rad_s, f.label
+    );
+    assert!(
+        (f.speed_m_s - 137.002).abs() / 137.002 < 0.015,
+        "{}",
+        f.speed_m_s
+    );
+    assert_eq!(f.branch, 1, "the same branch as p-k (1T)");
+}
+
+/// ρ = 0: the structural block of the plant is exactly the modal structural state space and the
+/// aerodynamic states do not feed the structure.
+#[test]
+fn without_air_the_plant_is_the_structure() {
+    let (model, s, modes, c) = goland();
+    let ss = plant(&model, &s, &modes, &c, 120.0, 0.0, &[], &[]).unwrap();
+    let st = statespace::modal_form(&s, &c, &modes, &[], &[], false).unwrap();
+    let n = 2 * modes.len();
+    for i in 0..n {
+        for j in 0..ss.n_states() {
+            let want = if j < n { st.a[(i, j)] } else { 0.0 };
+            assert_eq!(ss.a[(i, j)], want, "A[{i}][{j}]");
+        }
+    }
+}
+
+/// A flap step at low speed settles to the static aeroelastic solution: the plant's DC gain
+/// −C A⁻¹ B + D and a long ZOH simulation both equal (Ω² + Â(0)) η = F_β computed from the
+/// frequency-domain strip operator at ω = 0 (a different code path) to 1e-6.
+#[test]
+fn flap_step_settles_to_the_static_aeroelastic_solution() {
+    use flexwing::faer::linalg::solvers::Solve;
+    let (model, s, modes, c) = goland();
+    let (u, rho) = (40.0, 1.225);
+    let inp = [PlantInput::FlapCommand(0)];
+    let out = [
+        PlantOutput::parse("tip.v", &model, &s).unwrap(),
+        PlantOutput::parse("tip.phi", &model, &s).unwrap(),
+        PlantOutput::RootBendingMoment,
+    ];
+    let ss = plant(&model, &s, &modes, &c, u, rho, &inp, &out).unwrap();
+    let x = ss.a.partial_piv_lu().solve(&ss.b);
+    let dc: Vec<f64> = (0..3)
+        .map(|r| {
+            ss.d[(r, 0)]
+                - (0..ss.n_states())
+                    .map(|j| ss.c[(r, j)] * x[(j, 0)])
+                    .sum::<f64>()
+        })
+        .collect();
+    // Static: the aerodynamic stiffness at ω = 0 and the flap's steady generalized force, from the
+    // plant with the structure clamped rigid (η = 0): F_β = force rows of the plant at unit β.
+    let aero = flexwing::aero::AeroModel::new(
+        &model,
+        &s,
+        modes.shapes(),
+        flexwing::aero::Theory::Unsteady,
+    )
+    .unwrap();
+    let a0 = aero.evaluate(rho, u, 0.0);
+    let n = modes.len();
+    let kst = Mat::from_fn(n, n, |i, j| if i == j { modes.omega_rad_s[i].powi(2) } else { 0.0 } + a0[(i, j)].re);
+    let seg = model.segments[0].aero.unwrap();
+    let flap = model.flaps[0];
+    let fc = flap_coefficients(seg.semichord_m(), seg.a(), flap.c(), rho, u);
+    // Generalized steady flap force by quadrature of the strip loads over the flapped span.
+    let mut fb = Mat::<f64>::zeros(n, 1);
+    let circ = seg.lift_slope * rho * u * seg.semichord_m() * fc.downwash[0];
+    let (lift, moment) = (
+        circ,
+        fc.moment_nc[0] + circ * seg.semichord_m() * (seg.a() + 0.5),
+    );
+    let m = 400;
+    for q in 0..m {
+        let x = flap.start_m + (flap.end_m - flap.start_m) * (q as f64 + 0.5) / m as f64;
+        let dx = (flap.end_m - flap.start_m) / m as f64;
+        for j in 0..n {
+            fb[(j, 0)] += dx
+                * (lift * shape_at(&model, &s, &modes, j, x, false)
+                    + moment * shape_at(&model, &s, &modes, j, x, true));
+        }
+    }
+    let eta = kst.partial_piv_lu().solve(&fb);
+    let phi = modes.shapes();
+    let tip_v = s
+        .dofs
+        .eq(model.node_count() - 1, flexwing::assembly::Dof::V)
+        .unwrap();
+    let tip_p = s
+        .dofs
+        .eq(model.node_count() - 1, flexwing::assembly::Dof::Phi)
+        .unwrap();
+    let want_v: f64 = (0..n).map(|j| phi[(tip_v, j)] * eta[(j, 0)]).sum();
+    let want_p: f64 = (0..n).map(|j| phi[(tip_p, j)] * eta[(j, 0)]).sum();
+    eprintln!(
+        "static tip deflection per rad of flap: plant {:.6e}, strip {:.6e}; twist {:.6e} vs {:.6e}",
+        dc[0], want_v, dc[1], want_p
+    );
+    // Midpoint quadrature over 400 intervals of a cubic: ~1e-6 relative.
+    assert!(
+        (dc[0] - want_v).abs() < 1e-5 * want_v.abs(),
+        "tip v {} vs {want_v}",
+        dc[0]
+    );
+    assert!(
+        (dc[1] - want_p).abs() < 1e-5 * want_p.abs(),
+        "tip φ {} vs {want_p}",
+        dc[1]
+    );
+    // The simulated step settles to the DC gain.
+    let steps = 20_000;
+    let y = time::simulate(
+        &ss,
+        2e-3,
+        Hold::Zoh,
+        &[vec![1.0; steps]],
+        &vec![0.0; ss.n_states()],
+    );
+    for r in 0..3 {
+        let last = *y[r].last().unwrap();
+        assert!(
+            (last - dc[r]).abs() < 1e-6 * dc[r].abs(),
+            "output {r}: {last} vs DC {}",
+            dc[r]
+        );
+    }
+}
+
+/// v(x) or φ(x) of mode j at span position x, by the element shape functions.
+fn shape_at(
+    model: &Model,
+    s: &flexwing::assembly::Structure,
+    modes: &modal::Modes,
+    j: usize,
+    x: f64,
+    twist: bool,
+) -> f64 {
+    use flexwing::assembly::Dof;
+    let e = model
+        .node_x_m
+        .windows(2)
+        .position(|w| x >= w[0] && x <= w[1])
+        .unwrap();
+    let l = model.elements[e].length_m;
+    let xi = (x - model.node_x_m[e]) / l;
+    let val = |node: usize, dof: Dof| s.dofs.eq(node, dof).map_or(0.0, |q| modes.shapes()[(q, j)]);
+    if twist {
+        val(e, Dof::Phi) * (1.0 - xi) + val(e + 1, Dof::Phi) * xi
+    } else {
+        let h = flexwing::element::hermite(xi, l);
+        h[0] * val(e, Dof::V)
+            + h[1] * val(e, Dof::Theta)
+            + h[2] * val(e + 1, Dof::V)
+            + h[3] * val(e + 1, Dof::Theta)
+    }
+}
+
+/// ZOH discretization maps every pole to exp(λ dt) (to 1e-9).
+#[test]
+fn discrete_plant_poles_are_exponentials() {
+    let (model, s, modes, c) = goland();
+    let ss = plant(
+        &model,
+        &s,
+        &modes,
+        &c,
+        100.0,
+        1.225,
+        &[PlantInput::FlapCommand(0), PlantInput::Gust],
+        &[PlantOutput::RootBendingMoment],
+    )
+    .unwrap();
+    let dt = 1e-3;
+    let sd = time::discretize(&ss, dt, Hold::Zoh);
+    let zc = ss.poles().unwrap();
+    let zd = sd.poles().unwrap();
+    for l in &zc {
+        let want = (*l * dt).exp();
+        let best = zd
+            .iter()
+            .map(|z| (*z - want).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            best < 1e-9,
+            "pole {l}: nearest discrete pole off by {best:.2e}"
+        );
+    }
+    let _ = Coordinates::Physical;
+}
