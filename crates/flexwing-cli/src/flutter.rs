@@ -14,6 +14,18 @@ pub enum MethodArg {
     Pk,
     /// k method (V-g): required structural damping at each reduced frequency.
     K,
+    /// Eigenvalues of the time-domain aeroservoelastic plant (Jones lags) across speed.
+    Statespace,
+}
+
+impl MethodArg {
+    fn name(self) -> &'static str {
+        match self {
+            MethodArg::Pk => "pk",
+            MethodArg::K => "k",
+            MethodArg::Statespace => "statespace",
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -177,7 +189,7 @@ fn run_sweep(
         t.write_csv(path, opts.force)?;
     }
     if a.json {
-        let method = if a.method == MethodArg::Pk { "pk" } else { "k" };
+        let method = a.method.name();
         print_json(&json!({
             "method": method,
             "sweep": results.iter().zip(conditions).map(|(r, (_, alt))| json!({
@@ -289,10 +301,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     };
     let aero = AeroModel::new(&model, &s, modes.shapes(), theory)
         .expect("checked: the case has aerodynamic segments");
-    let (damping, g) = match damping_matrix(&s, &model.damping)? {
-        DampingMatrix::Viscous(c) => (modes.shapes().transpose() * &c * modes.shapes(), 0.0),
-        DampingMatrix::Hysteretic { g } => (flexwing::faer::Mat::zeros(n, n), g),
+    let damping_phys = damping_matrix(&s, &model.damping)?;
+    let (damping, g) = match &damping_phys {
+        DampingMatrix::Viscous(c) => (modes.shapes().transpose() * c * modes.shapes(), 0.0),
+        DampingMatrix::Hysteretic { g } => (flexwing::faer::Mat::zeros(n, n), *g),
     };
+    if a.method == MethodArg::Statespace {
+        damping_phys.viscous("the state-space flutter method")?;
+    }
     let identity = flexwing::faer::Mat::<f64>::identity(s.len(), s.len());
     let phys = AeroModel::new(&model, &s, identity.as_ref(), Theory::Steady)
         .expect("aerodynamic segments");
@@ -309,6 +325,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         };
         let (branches, points) = match a.method {
             MethodArg::Pk => problem.pk(&speeds, 1e-3)?,
+            MethodArg::Statespace => {
+                let c = damping_phys.viscous("the state-space flutter method")?;
+                let sweep =
+                    flexwing::aero::statespace_flutter(&model, &s, &modes, c, rho, &speeds, 1e-3)?;
+                (sweep.branches, sweep.points)
+            }
             MethodArg::K => {
                 let k_hi = 1.5 * modes.omega_rad_s[n - 1] * aero.b_ref_m / u_lo;
                 let k_lo = 0.5 * modes.omega_rad_s[0] * aero.b_ref_m / u_hi;
@@ -340,16 +362,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     } = opts.timed(
         &format!(
             "{} sweep, {} speeds x {n} branches",
-            if a.method == MethodArg::Pk {
-                "p-k"
-            } else {
-                "k"
-            },
+            a.method.name(),
             speeds.len()
         ),
         || analyse(rho),
     )?;
-    let method = if a.method == MethodArg::Pk { "pk" } else { "k" };
+    let method = a.method.name();
     if let Some(path) = &a.csv {
         let mut t = Table::new(&[
             "branch",

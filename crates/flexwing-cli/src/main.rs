@@ -2,6 +2,7 @@
 //!
 //! Exit codes: 0 ok, 1 analysis failed, 2 bad input or usage.
 
+mod ase;
 mod check;
 mod common;
 mod flutter;
@@ -54,6 +55,10 @@ enum Command {
     ///
     /// Example: flexwing flutter examples/goland_wing.toml --json
     Flutter(flutter::Args),
+    /// Aeroservoelastic plant (structure + unsteady aerodynamics + flap actuator) as a state space.
+    ///
+    /// Example: flexwing ase examples/goland_wing.toml --speed 123 --out plant.mat
+    Ase(ase::Args),
 }
 
 fn main() {
@@ -70,6 +75,7 @@ fn main() {
         Command::Frf(a) => frf::run(a, &opts),
         Command::Simulate(a) => simulate::run(a, &opts),
         Command::Flutter(a) => flutter::run(a, &opts),
+        Command::Ase(a) => ase::run(a, &opts),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

@@ -214,7 +214,8 @@ fn segment_range(model: &Model, seg: usize) -> (f64, f64) {
 }
 
 /// Builds the plant at speed `u` (m/s, > 0) and density `rho` in the basis of `modes`, with the
-/// structural viscous damping `c_struct` (physical).
+/// structural viscous damping `c_struct` (physical). For many speeds, build a [`PlantBuilder`]
+/// once and call [`PlantBuilder::build`].
 pub fn plant(
     model: &Model,
     s: &Structure,
@@ -225,223 +226,294 @@ pub fn plant(
     inputs: &[PlantInput],
     outputs: &[PlantOutput],
 ) -> Result<StateSpace, Error> {
-    if !(u > 0.0 && u.is_finite()) {
-        return Err(InputError::new("--speed", format!("speed must be > 0 m/s, got {u}")).into());
-    }
-    let phi = modes.shapes();
-    let n = modes.len();
-    let aero = AeroModel::new(model, s, phi, Theory::Unsteady).ok_or_else(|| {
-        Error::from(
-            InputError::new("segment.chord", "the case has no aerodynamic data")
-                .hint("give chord and elastic_axis on the segments"),
-        )
-    })?;
-    let nseg = aero.segments.len();
-    let nflap = model.flaps.len();
-    // State layout.
-    let (i_eta, i_deta) = (0, n);
-    let i_lag = |sg: usize, lag: usize| 2 * n + (2 * sg + lag) * n;
-    let i_gust = |sg: usize, lag: usize| 2 * n + 2 * nseg * n + 2 * sg + lag;
-    let i_flap = |f: usize| 2 * n + 2 * nseg * n + 2 * nseg + 2 * f;
-    let nx = 2 * n + 2 * nseg * n + 2 * nseg + 2 * nflap;
-    let nu = inputs.len();
-    let u_col = |want: &PlantInput| inputs.iter().position(|i| i == want);
-    let (om_a, ze_a) = (model.actuator.omega_rad_s, model.actuator.zeta);
-    // Generalized-force rows F = Fx x + Fu u (n rows), and the mass I + Σ M_a.
-    let mut fx = Mat::<f64>::zeros(n, nx);
-    let mut fu = Mat::<f64>::zeros(n, nu);
-    let mut a = Mat::<f64>::zeros(nx, nx);
-    let mut b = Mat::<f64>::zeros(nx, nu);
-    let mut mtot = Mat::<f64>::identity(n, n);
-    let cs = phi.transpose() * c_struct * phi;
-    for i in 0..n {
-        fx[(i, i_eta + i)] -= modes.omega_rad_s[i].powi(2);
-        for j in 0..n {
-            fx[(i, i_deta + j)] -= cs[(i, j)];
-        }
-    }
-    for (sg, seg) in aero.segments.iter().enumerate() {
-        let st = seg.aero;
-        let (bs, aa, a0) = (st.semichord_m(), st.a(), st.lift_slope);
-        let pi = std::f64::consts::PI;
-        let p = |blk| seg.pattern(blk);
-        let (pvv, pvp, ppv, ppp) = (
-            p(Block::VV),
-            p(Block::VPhi),
-            p(Block::PhiV),
-            p(Block::PhiPhi),
-        );
-        let circ = a0 * rho * u * bs;
-        let (range0, range1) = segment_range(model, seg.segment);
-        let (gv, gp) = load_vectors(model, s, phi, range0, range1);
-        let gamma: Vec<f64> = (0..n).map(|i| gv[i] + bs * (aa + 0.5) * gp[i]).collect();
-        for i in 0..n {
-            for j in 0..n {
-                mtot[(i, j)] += rho
-                    * pi
-                    * (bs * bs * pvv[(i, j)]
-                        + bs.powi(3) * aa * (pvp[(i, j)] + ppv[(i, j)])
-                        + bs.powi(4) * (0.125 + aa * aa) * ppp[(i, j)]);
-                let cnc = rho
-                    * u
-                    * (-pi * bs * bs * pvp[(i, j)] + pi * bs.powi(3) * (0.5 - aa) * ppp[(i, j)]);
-                let d1 = -pvv[(i, j)] + bs * (0.5 - aa) * pvp[(i, j)]
-                    - bs * (aa + 0.5) * ppv[(i, j)]
-                    + bs * bs * (aa + 0.5) * (0.5 - aa) * ppp[(i, j)];
-                let d0 = pvp[(i, j)] + bs * (aa + 0.5) * ppp[(i, j)];
-                fx[(i, i_deta + j)] += -cnc + circ * 0.5 * d1;
-                fx[(i, i_eta + j)] += circ * 0.5 * u * d0;
-                for (lag, (ai, bi)) in JONES_WAGNER.iter().enumerate() {
-                    // Lag rows: ż = (U/b) bᵢ (r − z).
-                    let rate = u / bs * bi;
-                    a[(i_lag(sg, lag) + i, i_deta + j)] += rate * d1;
-                    a[(i_lag(sg, lag) + i, i_eta + j)] += rate * u * d0;
-                    if i == j {
-                        a[(i_lag(sg, lag) + i, i_lag(sg, lag) + i)] -= rate;
-                        fx[(i, i_lag(sg, lag) + i)] += circ * ai;
-                    }
-                }
-            }
-            for (lag, (ai, _)) in JONES_KUSSNER.iter().enumerate() {
-                fx[(i, i_gust(sg, lag))] += circ * ai * gamma[i];
-            }
-        }
-        for (lag, (_, bi)) in JONES_KUSSNER.iter().enumerate() {
-            let rate = u / bs * bi;
-            a[(i_gust(sg, lag), i_gust(sg, lag))] = -rate;
-            if let Some(col) = u_col(&PlantInput::Gust) {
-                b[(i_gust(sg, lag), col)] = rate;
-            }
-        }
-        for (f, flap) in model.flaps.iter().enumerate() {
-            let (lo, hi) = (flap.start_m.max(range0), flap.end_m.min(range1));
-            if hi <= lo {
-                continue;
-            }
-            let (hv, hp) = load_vectors(model, s, phi, lo, hi);
-            let g: Vec<f64> = (0..n).map(|i| hv[i] + bs * (aa + 0.5) * hp[i]).collect();
-            let fc = flap_coefficients(bs, aa, flap.c(), rho, u);
-            // β̈ = ω²β_c − ω²β − 2ζωβ̇.
-            let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
-            let cmd = u_col(&PlantInput::FlapCommand(f));
-            for i in 0..n {
-                let lift = |k: usize| hv[i] * fc.lift_nc[k] + hp[i] * fc.moment_nc[k];
-                let acc = lift(2);
-                fx[(i, ib)] += lift(0) + circ * 0.5 * g[i] * fc.downwash[0] - acc * om_a * om_a;
-                fx[(i, ibd)] +=
-                    lift(1) + circ * 0.5 * g[i] * fc.downwash[1] - acc * 2.0 * ze_a * om_a;
-                if let Some(col) = cmd {
-                    fu[(i, col)] += acc * om_a * om_a;
-                }
-                for (lag, (_, bi)) in JONES_WAGNER.iter().enumerate() {
-                    let rate = u / bs * bi;
-                    a[(i_lag(sg, lag) + i, ib)] += rate * g[i] * fc.downwash[0];
-                    a[(i_lag(sg, lag) + i, ibd)] += rate * g[i] * fc.downwash[1];
-                }
-            }
-        }
-    }
-    for (k, inp) in inputs.iter().enumerate() {
-        if let PlantInput::Force { eq, .. } = inp {
-            for i in 0..n {
-                fu[(i, k)] += phi[(*eq, i)];
-            }
-        }
-    }
-    // Actuator rows.
-    for f in 0..nflap {
-        let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
-        a[(ib, ibd)] = 1.0;
-        a[(ibd, ib)] = -om_a * om_a;
-        a[(ibd, ibd)] = -2.0 * ze_a * om_a;
-        if let Some(col) = u_col(&PlantInput::FlapCommand(f)) {
-            b[(ibd, col)] = om_a * om_a;
-        }
-    }
-    // η rows.
-    let llt = mtot
-        .llt(faer::Side::Lower)
-        .map_err(|_| Error::NotPositiveDefinite {
-            matrix: "structural + apparent mass",
-            free_dofs: n,
+    PlantBuilder::new(model, s, modes, c_struct)?.build(u, rho, inputs, outputs)
+}
+
+/// Everything of the plant that does not depend on the flight condition: strip integrals, load
+/// vectors, modal structural damping and root-load rows.
+pub struct PlantBuilder<'a> {
+    model: &'a Model,
+    modes: &'a Modes,
+    cs: Mat<f64>,
+    aero: AeroModel,
+    /// γ of each aerodynamic segment: ∫(N_vᵀ + b(a + ½)N_φᵀ) over the segment.
+    gamma: Vec<Vec<f64>>,
+    /// (∫N_vᵀ, ∫N_φᵀ) over flap f ∩ segment, per segment and flap; None where they do not overlap.
+    flap_vectors: Vec<Vec<Option<(Vec<f64>, Vec<f64>)>>>,
+    root: (Vec<f64>, Vec<f64>),
+}
+
+impl<'a> PlantBuilder<'a> {
+    pub fn new(
+        model: &'a Model,
+        s: &'a Structure,
+        modes: &'a Modes,
+        c_struct: &Mat<f64>,
+    ) -> Result<PlantBuilder<'a>, Error> {
+        let phi = modes.shapes();
+        let aero = AeroModel::new(model, s, phi, Theory::Unsteady).ok_or_else(|| {
+            Error::from(
+                InputError::new("segment.chord", "the case has no aerodynamic data")
+                    .hint("give chord and elastic_axis on the segments"),
+            )
         })?;
-    let ax = llt.solve(&fx);
-    let bx = llt.solve(&fu);
-    for i in 0..n {
-        a[(i_eta + i, i_deta + i)] = 1.0;
-        for j in 0..nx {
-            a[(i_deta + i, j)] = ax[(i, j)];
+        let mut gamma = Vec::new();
+        let mut flap_vectors = Vec::new();
+        for seg in &aero.segments {
+            let (bs, aa) = (seg.aero.semichord_m(), seg.aero.a());
+            let (x0, x1) = segment_range(model, seg.segment);
+            let (gv, gp) = load_vectors(model, s, phi, x0, x1);
+            gamma.push(
+                (0..gv.len())
+                    .map(|i| gv[i] + bs * (aa + 0.5) * gp[i])
+                    .collect(),
+            );
+            flap_vectors.push(
+                model
+                    .flaps
+                    .iter()
+                    .map(|f| {
+                        let (lo, hi) = (f.start_m.max(x0), f.end_m.min(x1));
+                        (hi > lo).then(|| load_vectors(model, s, phi, lo, hi))
+                    })
+                    .collect(),
+            );
         }
-        for j in 0..nu {
-            b[(i_deta + i, j)] = bx[(i, j)];
-        }
+        let cs = phi.transpose() * c_struct * phi;
+        let root = root_rows(model, s, phi);
+        Ok(PlantBuilder {
+            model,
+            modes,
+            cs,
+            aero,
+            gamma,
+            flap_vectors,
+            root,
+        })
     }
-    // Outputs.
-    let ny = outputs.len();
-    let mut c = Mat::<f64>::zeros(ny, nx);
-    let mut d = Mat::<f64>::zeros(ny, nu);
-    let root = root_rows(model, s, phi);
-    for (r, o) in outputs.iter().enumerate() {
-        match o {
-            PlantOutput::Dof { eq, quantity, .. } => {
-                let row = phi.row(*eq);
-                match quantity {
-                    Quantity::Disp => (0..n).for_each(|j| c[(r, i_eta + j)] = row[j]),
-                    Quantity::Vel => (0..n).for_each(|j| c[(r, i_deta + j)] = row[j]),
-                    Quantity::Acc => {
-                        for j in 0..nx {
-                            c[(r, j)] = (0..n).map(|k| row[k] * a[(i_deta + k, j)]).sum();
-                        }
-                        for j in 0..nu {
-                            d[(r, j)] = (0..n).map(|k| row[k] * b[(i_deta + k, j)]).sum();
+
+    /// The plant at speed `u` (m/s, > 0) and density `rho` (kg/m³).
+    pub fn build(
+        &self,
+        u: f64,
+        rho: f64,
+        inputs: &[PlantInput],
+        outputs: &[PlantOutput],
+    ) -> Result<StateSpace, Error> {
+        let (model, modes, aero) = (self.model, self.modes, &self.aero);
+        if !(u > 0.0 && u.is_finite()) {
+            return Err(
+                InputError::new("--speed", format!("speed must be > 0 m/s, got {u}")).into(),
+            );
+        }
+        let phi = modes.shapes();
+        let n = modes.len();
+        let nseg = aero.segments.len();
+        let nflap = model.flaps.len();
+        // State layout.
+        let (i_eta, i_deta) = (0, n);
+        let i_lag = |sg: usize, lag: usize| 2 * n + (2 * sg + lag) * n;
+        let i_gust = |sg: usize, lag: usize| 2 * n + 2 * nseg * n + 2 * sg + lag;
+        let i_flap = |f: usize| 2 * n + 2 * nseg * n + 2 * nseg + 2 * f;
+        let nx = 2 * n + 2 * nseg * n + 2 * nseg + 2 * nflap;
+        let nu = inputs.len();
+        let u_col = |want: &PlantInput| inputs.iter().position(|i| i == want);
+        let (om_a, ze_a) = (model.actuator.omega_rad_s, model.actuator.zeta);
+        // Generalized-force rows F = Fx x + Fu u (n rows), and the mass I + Σ M_a.
+        let mut fx = Mat::<f64>::zeros(n, nx);
+        let mut fu = Mat::<f64>::zeros(n, nu);
+        let mut a = Mat::<f64>::zeros(nx, nx);
+        let mut b = Mat::<f64>::zeros(nx, nu);
+        let mut mtot = Mat::<f64>::identity(n, n);
+        let cs = &self.cs;
+        for i in 0..n {
+            fx[(i, i_eta + i)] -= modes.omega_rad_s[i].powi(2);
+            for j in 0..n {
+                fx[(i, i_deta + j)] -= cs[(i, j)];
+            }
+        }
+        for (sg, seg) in aero.segments.iter().enumerate() {
+            let st = seg.aero;
+            let (bs, aa, a0) = (st.semichord_m(), st.a(), st.lift_slope);
+            let pi = std::f64::consts::PI;
+            let p = |blk| seg.pattern(blk);
+            let (pvv, pvp, ppv, ppp) = (
+                p(Block::VV),
+                p(Block::VPhi),
+                p(Block::PhiV),
+                p(Block::PhiPhi),
+            );
+            let circ = a0 * rho * u * bs;
+            let gamma = &self.gamma[sg];
+            for i in 0..n {
+                for j in 0..n {
+                    mtot[(i, j)] += rho
+                        * pi
+                        * (bs * bs * pvv[(i, j)]
+                            + bs.powi(3) * aa * (pvp[(i, j)] + ppv[(i, j)])
+                            + bs.powi(4) * (0.125 + aa * aa) * ppp[(i, j)]);
+                    let cnc = rho
+                        * u
+                        * (-pi * bs * bs * pvp[(i, j)]
+                            + pi * bs.powi(3) * (0.5 - aa) * ppp[(i, j)]);
+                    let d1 = -pvv[(i, j)] + bs * (0.5 - aa) * pvp[(i, j)]
+                        - bs * (aa + 0.5) * ppv[(i, j)]
+                        + bs * bs * (aa + 0.5) * (0.5 - aa) * ppp[(i, j)];
+                    let d0 = pvp[(i, j)] + bs * (aa + 0.5) * ppp[(i, j)];
+                    fx[(i, i_deta + j)] += -cnc + circ * 0.5 * d1;
+                    fx[(i, i_eta + j)] += circ * 0.5 * u * d0;
+                    for (lag, (ai, bi)) in JONES_WAGNER.iter().enumerate() {
+                        // Lag rows: ż = (U/b) bᵢ (r − z).
+                        let rate = u / bs * bi;
+                        a[(i_lag(sg, lag) + i, i_deta + j)] += rate * d1;
+                        a[(i_lag(sg, lag) + i, i_eta + j)] += rate * u * d0;
+                        if i == j {
+                            a[(i_lag(sg, lag) + i, i_lag(sg, lag) + i)] -= rate;
+                            fx[(i, i_lag(sg, lag) + i)] += circ * ai;
                         }
                     }
                 }
+                for (lag, (ai, _)) in JONES_KUSSNER.iter().enumerate() {
+                    fx[(i, i_gust(sg, lag))] += circ * ai * gamma[i];
+                }
             }
-            PlantOutput::FlapAngle(f) => c[(r, i_flap(*f))] = 1.0,
-            PlantOutput::RootBendingMoment => (0..n).for_each(|j| c[(r, i_eta + j)] = root.0[j]),
-            PlantOutput::RootTorque => (0..n).for_each(|j| c[(r, i_eta + j)] = root.1[j]),
+            for (lag, (_, bi)) in JONES_KUSSNER.iter().enumerate() {
+                let rate = u / bs * bi;
+                a[(i_gust(sg, lag), i_gust(sg, lag))] = -rate;
+                if let Some(col) = u_col(&PlantInput::Gust) {
+                    b[(i_gust(sg, lag), col)] = rate;
+                }
+            }
+            for (f, flap) in model.flaps.iter().enumerate() {
+                let Some((hv, hp)) = &self.flap_vectors[sg][f] else {
+                    continue;
+                };
+                let g: Vec<f64> = (0..n).map(|i| hv[i] + bs * (aa + 0.5) * hp[i]).collect();
+                let fc = flap_coefficients(bs, aa, flap.c(), rho, u);
+                // β̈ = ω²β_c − ω²β − 2ζωβ̇.
+                let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
+                let cmd = u_col(&PlantInput::FlapCommand(f));
+                for i in 0..n {
+                    let lift = |k: usize| hv[i] * fc.lift_nc[k] + hp[i] * fc.moment_nc[k];
+                    let acc = lift(2);
+                    fx[(i, ib)] += lift(0) + circ * 0.5 * g[i] * fc.downwash[0] - acc * om_a * om_a;
+                    fx[(i, ibd)] +=
+                        lift(1) + circ * 0.5 * g[i] * fc.downwash[1] - acc * 2.0 * ze_a * om_a;
+                    if let Some(col) = cmd {
+                        fu[(i, col)] += acc * om_a * om_a;
+                    }
+                    for (lag, (_, bi)) in JONES_WAGNER.iter().enumerate() {
+                        let rate = u / bs * bi;
+                        a[(i_lag(sg, lag) + i, ib)] += rate * g[i] * fc.downwash[0];
+                        a[(i_lag(sg, lag) + i, ibd)] += rate * g[i] * fc.downwash[1];
+                    }
+                }
+            }
         }
-    }
-    let mut states: Vec<String> = (0..n)
-        .map(|i| format!("eta{}:{}", i + 1, modes.names[i]))
-        .collect();
-    states.extend((0..n).map(|i| format!("etadot{}:{}", i + 1, modes.names[i])));
-    for sg in 0..nseg {
-        for lag in 0..2 {
-            states.extend((0..n).map(|i| {
-                format!(
-                    "lag{}:seg{}:mode{}",
+        for (k, inp) in inputs.iter().enumerate() {
+            if let PlantInput::Force { eq, .. } = inp {
+                for i in 0..n {
+                    fu[(i, k)] += phi[(*eq, i)];
+                }
+            }
+        }
+        // Actuator rows.
+        for f in 0..nflap {
+            let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
+            a[(ib, ibd)] = 1.0;
+            a[(ibd, ib)] = -om_a * om_a;
+            a[(ibd, ibd)] = -2.0 * ze_a * om_a;
+            if let Some(col) = u_col(&PlantInput::FlapCommand(f)) {
+                b[(ibd, col)] = om_a * om_a;
+            }
+        }
+        // η rows.
+        let llt = mtot
+            .llt(faer::Side::Lower)
+            .map_err(|_| Error::NotPositiveDefinite {
+                matrix: "structural + apparent mass",
+                free_dofs: n,
+            })?;
+        let ax = llt.solve(&fx);
+        let bx = llt.solve(&fu);
+        for i in 0..n {
+            a[(i_eta + i, i_deta + i)] = 1.0;
+            for j in 0..nx {
+                a[(i_deta + i, j)] = ax[(i, j)];
+            }
+            for j in 0..nu {
+                b[(i_deta + i, j)] = bx[(i, j)];
+            }
+        }
+        // Outputs.
+        let ny = outputs.len();
+        let mut c = Mat::<f64>::zeros(ny, nx);
+        let mut d = Mat::<f64>::zeros(ny, nu);
+        let root = &self.root;
+        for (r, o) in outputs.iter().enumerate() {
+            match o {
+                PlantOutput::Dof { eq, quantity, .. } => {
+                    let row = phi.row(*eq);
+                    match quantity {
+                        Quantity::Disp => (0..n).for_each(|j| c[(r, i_eta + j)] = row[j]),
+                        Quantity::Vel => (0..n).for_each(|j| c[(r, i_deta + j)] = row[j]),
+                        Quantity::Acc => {
+                            for j in 0..nx {
+                                c[(r, j)] = (0..n).map(|k| row[k] * a[(i_deta + k, j)]).sum();
+                            }
+                            for j in 0..nu {
+                                d[(r, j)] = (0..n).map(|k| row[k] * b[(i_deta + k, j)]).sum();
+                            }
+                        }
+                    }
+                }
+                PlantOutput::FlapAngle(f) => c[(r, i_flap(*f))] = 1.0,
+                PlantOutput::RootBendingMoment => {
+                    (0..n).for_each(|j| c[(r, i_eta + j)] = root.0[j])
+                }
+                PlantOutput::RootTorque => (0..n).for_each(|j| c[(r, i_eta + j)] = root.1[j]),
+            }
+        }
+        let mut states: Vec<String> = (0..n)
+            .map(|i| format!("eta{}:{}", i + 1, modes.names[i]))
+            .collect();
+        states.extend((0..n).map(|i| format!("etadot{}:{}", i + 1, modes.names[i])));
+        for sg in 0..nseg {
+            for lag in 0..2 {
+                states.extend((0..n).map(|i| {
+                    format!(
+                        "lag{}:seg{}:mode{}",
+                        lag + 1,
+                        aero.segments[sg].segment + 1,
+                        i + 1
+                    )
+                }));
+            }
+        }
+        for sg in 0..nseg {
+            for lag in 0..2 {
+                states.push(format!(
+                    "gustlag{}:seg{}",
                     lag + 1,
-                    aero.segments[sg].segment + 1,
-                    i + 1
-                )
-            }));
+                    aero.segments[sg].segment + 1
+                ));
+            }
         }
-    }
-    for sg in 0..nseg {
-        for lag in 0..2 {
-            states.push(format!(
-                "gustlag{}:seg{}",
-                lag + 1,
-                aero.segments[sg].segment + 1
-            ));
+        for f in 0..nflap {
+            states.push(format!("flap{}.angle", f + 1));
+            states.push(format!("flap{}.rate", f + 1));
         }
+        Ok(StateSpace {
+            a,
+            b,
+            c,
+            d,
+            dt: 0.0,
+            states,
+            inputs: inputs.iter().map(PlantInput::label).collect(),
+            outputs: outputs.iter().map(PlantOutput::label).collect(),
+        })
     }
-    for f in 0..nflap {
-        states.push(format!("flap{}.angle", f + 1));
-        states.push(format!("flap{}.rate", f + 1));
-    }
-    Ok(StateSpace {
-        a,
-        b,
-        c,
-        d,
-        dt: 0.0,
-        states,
-        inputs: inputs.iter().map(PlantInput::label).collect(),
-        outputs: outputs.iter().map(PlantOutput::label).collect(),
-    })
 }
 
 /// Rows mapping η to the root bending moment EI v''(0) and root torque GJ φ'(0) of element 0.
@@ -472,9 +544,22 @@ fn root_rows(model: &Model, s: &Structure, phi: MatRef<'_, f64>) -> (Vec<f64>, V
     (row(&bend, ei), row(&tors, gj))
 }
 
+/// Poles of the plant across speed, the structural branches followed through them, and the
+/// open-loop flutter points.
+pub struct PoleSweep {
+    pub speeds_m_s: Vec<f64>,
+    /// Every pole of A at each speed.
+    pub poles: Vec<Vec<faer::c64>>,
+    /// One branch per structural mode: from the pole nearest iω_j at the lowest speed, then by
+    /// continuity (nearest pole) speed by speed.
+    pub branches: Vec<super::Branch>,
+    pub points: Vec<super::FlutterPoint>,
+}
+
 /// Open-loop stability boundary of the plant: at each speed the poles of A; flutter where the
 /// largest real part of the oscillatory poles (Im λ > 0) changes sign from negative to
-/// positive, refined by bisection to `tol_m_s`. Returns the poles at each speed and the points.
+/// positive, refined by bisection to `tol_m_s`; the point is labelled with the structural mode
+/// its pole comes from at the lowest speed.
 pub fn statespace_flutter(
     model: &Model,
     s: &Structure,
@@ -483,12 +568,11 @@ pub fn statespace_flutter(
     rho: f64,
     speeds: &[f64],
     tol_m_s: f64,
-) -> Result<(Vec<Vec<faer::c64>>, Vec<super::FlutterPoint>), Error> {
+) -> Result<PoleSweep, Error> {
     use rayon::prelude::*;
-    let poles_at = |u: f64| -> Result<Vec<faer::c64>, Error> {
-        plant(model, s, modes, c_struct, u, rho, &[], &[])?.poles()
-    };
-    // The least stable oscillatory pole.
+    let builder = PlantBuilder::new(model, s, modes, c_struct)?;
+    let poles_at =
+        |u: f64| -> Result<Vec<faer::c64>, Error> { builder.build(u, rho, &[], &[])?.poles() };
     let critical = |p: &[faer::c64]| -> faer::c64 {
         p.iter()
             .filter(|l| l.im > 1e-6 * l.norm())
@@ -496,10 +580,23 @@ pub fn statespace_flutter(
             .max_by(|a, b| a.re.total_cmp(&b.re))
             .unwrap_or(faer::c64::new(f64::NEG_INFINITY, 0.0))
     };
+    let nearest = |poles: &[faer::c64], to: faer::c64| -> faer::c64 {
+        poles
+            .iter()
+            .copied()
+            .filter(|l| l.im > 0.0)
+            .min_by(|a, b| (*a - to).norm().total_cmp(&(*b - to).norm()))
+            .unwrap_or(to)
+    };
     let all: Vec<Vec<faer::c64>> = speeds
         .par_iter()
         .map(|&u| poles_at(u))
         .collect::<Result<_, _>>()?;
+    let b_ref = model
+        .segments
+        .iter()
+        .find_map(|s| s.aero)
+        .map_or(1.0, |a| a.semichord_m());
     let mut points = Vec::new();
     for i in 1..speeds.len() {
         let (c0, c1) = (critical(&all[i - 1]), critical(&all[i]));
@@ -522,16 +619,9 @@ pub fn statespace_flutter(
             };
             let speed = lo + f * (hi - lo);
             let omega = plo.im + f * (phi_.im - plo.im);
-            // The branch: follow the critical pole down the speed grid by continuity to the
-            // lowest speed, then take the structural mode nearest in frequency there.
             let mut cur = c1;
             for poles in all[..i].iter().rev() {
-                cur = poles
-                    .iter()
-                    .copied()
-                    .filter(|l| l.im > 0.0)
-                    .min_by(|a, b| (*a - cur).norm().total_cmp(&(*b - cur).norm()))
-                    .unwrap_or(cur);
+                cur = nearest(poles, cur);
             }
             let branch = (0..modes.len())
                 .min_by(|&a, &b| {
@@ -540,11 +630,6 @@ pub fn statespace_flutter(
                         .total_cmp(&(modes.omega_rad_s[b] - cur.im).abs())
                 })
                 .unwrap_or(0);
-            let b_ref = model
-                .segments
-                .iter()
-                .find_map(|s| s.aero)
-                .map_or(1.0, |a| a.semichord_m());
             points.push(super::FlutterPoint {
                 speed_m_s: speed,
                 omega_rad_s: omega,
@@ -554,5 +639,31 @@ pub fn statespace_flutter(
             });
         }
     }
-    Ok((all, points))
+    let branches = (0..modes.len())
+        .map(|j| {
+            let mut cur = faer::c64::new(0.0, modes.omega_rad_s[j]);
+            let mut b = super::Branch {
+                mode: j,
+                label: format!("{} {}", modes.names[j], modes.labels[j].as_str()),
+                speed_m_s: vec![],
+                omega_rad_s: vec![],
+                damping: vec![],
+                k: vec![],
+            };
+            for (u, poles) in speeds.iter().zip(&all) {
+                cur = nearest(poles, cur);
+                b.speed_m_s.push(*u);
+                b.omega_rad_s.push(cur.im);
+                b.damping.push(-cur.re / cur.norm());
+                b.k.push(cur.im * b_ref / u);
+            }
+            b
+        })
+        .collect();
+    Ok(PoleSweep {
+        speeds_m_s: speeds.to_vec(),
+        poles: all,
+        branches,
+        points,
+    })
 }

@@ -142,8 +142,8 @@ fn plant_poles_match_pk_roots() {
 fn statespace_flutter_speed_matches_pk() {
     let (model, s, modes, c) = goland();
     let speeds: Vec<f64> = (0..=20).map(|i| 100.0 + 5.0 * i as f64).collect();
-    let (_, pts) = statespace_flutter(&model, &s, &modes, &c, 1.225, &speeds, 1e-3).unwrap();
-    let f = &pts[0];
+    let sweep = statespace_flutter(&model, &s, &modes, &c, 1.225, &speeds, 1e-3).unwrap();
+    let f = &sweep.points[0];
     eprintln!(
         "state-space flutter: {:.3} m/s, {:.3} rad/s ({})",
         f.speed_m_s, f.omega_rad_s, f.label

@@ -1,0 +1,157 @@
+use std::path::PathBuf;
+
+use flexwing::aero::{PlantInput, PlantOutput, default_channels, plant};
+use flexwing::assembly::{assemble, damping_matrix};
+use flexwing::model::isa_density;
+use flexwing::time::{Hold, discretize};
+use flexwing::{Error, InputError, io, modal};
+
+use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, load_model};
+
+#[derive(clap::Args)]
+#[command(after_help = "CHANNELS:
+  inputs:  flapN (flap N command, rad), gust (vertical gust velocity, m/s, up), NODE.DOF (force)
+  outputs: NODE.DOF[.disp|.vel|.acc], flapN (flap angle, rad), root.bending_moment, root.torque (N*m)
+  defaults: every flap and the gust in; tip.v.acc, tip.phi, every flap angle, root loads out
+
+EXAMPLE:
+  flexwing ase examples/goland_wing.toml --speed 123 --modes 8 --out plant.mat")]
+pub struct Args {
+    /// Case file (TOML) with aerodynamic segments, [[flap]] and [actuator].
+    case: Option<PathBuf>,
+    /// Flight speed U (m/s).
+    #[arg(long, allow_hyphen_values = true)]
+    speed: f64,
+    /// Air density (kg/m³) [default: the case's].
+    #[arg(long, conflicts_with = "altitude", allow_hyphen_values = true)]
+    density: Option<f64>,
+    /// ISA geopotential altitude (m), instead of --density.
+    #[arg(long, allow_hyphen_values = true)]
+    altitude: Option<f64>,
+    /// Modes in the structural basis [default: 10, or all if fewer].
+    #[arg(long)]
+    modes: Option<usize>,
+    #[command(flatten)]
+    channels: ChannelArgs,
+    /// Discretize with this sample time (s) by zero-order hold.
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
+    discrete: Option<f64>,
+    /// Output file: .json, .npz or .mat.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+}
+
+/// The density from --density / --altitude, else the case's, else sea level.
+pub fn density(
+    flag_rho: Option<f64>,
+    flag_alt: Option<f64>,
+    case_rho: Option<f64>,
+) -> Result<f64, Error> {
+    match (flag_rho, flag_alt) {
+        (Some(r), _) if r >= 0.0 && r.is_finite() => Ok(r),
+        (Some(r), _) => {
+            Err(InputError::new("--density", format!("must be >= 0 kg/m³, got {r}")).into())
+        }
+        (None, Some(h)) if (-500.0..=20_000.0).contains(&h) => Ok(isa_density(h)),
+        (None, Some(h)) => Err(InputError::new(
+            "--altitude",
+            format!("must be within -500..20000 m, got {h}"),
+        )
+        .into()),
+        (None, None) => Ok(case_rho.unwrap_or(1.225)),
+    }
+}
+
+pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
+    io::export::ExportFormat::from_path(&a.out)?;
+    check_outputs(&[&Some(a.out.clone())], opts)?;
+    if !(a.speed > 0.0 && a.speed.is_finite()) {
+        return Err(
+            InputError::new("--speed", format!("speed must be > 0 m/s, got {}", a.speed)).into(),
+        );
+    }
+    if let Some(dt) = a.discrete
+        && !(dt > 0.0 && dt.is_finite())
+    {
+        return Err(
+            InputError::new("--discrete", format!("sample time must be > 0 s, got {dt}")).into(),
+        );
+    }
+    let model = load_model(a.case.as_deref())?;
+    let rho = density(a.density, a.altitude, model.flight.map(|f| f.density_kg_m3))?;
+    let s = assemble(&model);
+    let n = a.modes.unwrap_or(modal::available(&s).min(10));
+    check_mode_count(n, &s)?;
+    let (mut inputs, mut outputs) = default_channels(&model, &s)?;
+    if !a.channels.inputs.is_empty() {
+        inputs = a
+            .channels
+            .inputs
+            .iter()
+            .map(|t| PlantInput::parse(t, &model, &s))
+            .collect::<Result<_, _>>()?;
+    }
+    if !a.channels.outputs.is_empty() {
+        outputs = a
+            .channels
+            .outputs
+            .iter()
+            .map(|t| PlantOutput::parse(t, &model, &s))
+            .collect::<Result<_, _>>()?;
+    }
+    let c = damping_matrix(&s, &model.damping)?;
+    let modes = modal::solve(&s, Some(n))?;
+    let mut ss = opts.timed("plant", || {
+        plant(
+            &model,
+            &s,
+            &modes,
+            c.viscous("the aeroservoelastic plant")?,
+            a.speed,
+            rho,
+            &inputs,
+            &outputs,
+        )
+    })?;
+    let poles = opts.timed("plant poles", || ss.poles())?;
+    if let Some(dt) = a.discrete {
+        ss = discretize(&ss, dt, Hold::Zoh);
+    }
+    io::write_state_space(&ss, &a.out, opts.force)?;
+    let unstable = poles.iter().filter(|p| p.re > 0.0).count();
+    let least = poles
+        .iter()
+        .filter(|p| p.im > 0.0)
+        .max_by(|x, y| x.re.total_cmp(&y.re));
+    println!(
+        "{} at U = {} m/s, ρ = {rho:.4} kg/m³: {} states ({} modes, {} aerodynamic lags, {} actuator), {} inputs ({}), {} outputs ({}){} -> {}",
+        model.title,
+        a.speed,
+        ss.n_states(),
+        n,
+        ss.states.iter().filter(|s| s.contains("lag")).count(),
+        2 * model.flaps.len(),
+        ss.inputs.len(),
+        ss.inputs.join(", "),
+        ss.outputs.len(),
+        ss.outputs.join(", "),
+        if ss.dt > 0.0 {
+            format!(", discrete dt = {} s", ss.dt)
+        } else {
+            String::new()
+        },
+        a.out.display()
+    );
+    match least {
+        Some(p) => println!(
+            "  {} unstable poles; least-damped oscillatory pole {:.4} {:+.4}i (ζ = {:.5}, {:.3} Hz)",
+            unstable,
+            p.re,
+            p.im,
+            -p.re / p.norm(),
+            p.im / (2.0 * std::f64::consts::PI)
+        ),
+        None => println!("  {unstable} unstable poles"),
+    }
+    Ok(())
+}
