@@ -74,6 +74,9 @@ pub struct Args {
     /// V-g and V-f diagram (.svg or .png).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// With --method statespace: root locus of the plant's poles over the speeds (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    root_locus: Option<PathBuf>,
 }
 
 /// `START:STOP:N` (linear) within [min, max]; START < STOP, N >= 2.
@@ -127,6 +130,8 @@ fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {
 /// The result of one analysis at one density.
 struct Analysis {
     rho: f64,
+    /// The plant's poles at each speed (state-space method).
+    poles: Option<Vec<Vec<flexwing::faer::c64>>>,
     branches: Vec<Branch>,
     points: Vec<FlutterPoint>,
     divergence: Option<f64>,
@@ -234,7 +239,13 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
         plot::Format::from_path(p)?;
     }
-    check_outputs(&[&a.csv, &a.plot], opts)?;
+    if let Some(p) = &a.root_locus {
+        plot::Format::from_path(p)?;
+        if a.method != MethodArg::Statespace {
+            return Err(InputError::new("--root-locus", "needs --method statespace").into());
+        }
+    }
+    check_outputs(&[&a.csv, &a.plot, &a.root_locus], opts)?;
     let model = load_model(a.case.as_deref())?;
     if model.segments.iter().all(|s| s.aero.is_none()) {
         return Err(InputError::new(
@@ -323,12 +334,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             g,
             rho,
         };
+        let mut poles = None;
         let (branches, points) = match a.method {
             MethodArg::Pk => problem.pk(&speeds, 1e-3)?,
             MethodArg::Statespace => {
                 let c = damping_phys.viscous("the state-space flutter method")?;
                 let sweep =
                     flexwing::aero::statespace_flutter(&model, &s, &modes, c, rho, &speeds, 1e-3)?;
+                poles = Some(sweep.poles);
                 (sweep.branches, sweep.points)
             }
             MethodArg::K => {
@@ -346,6 +359,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         let divergence = divergence_speed(&phys, &stiffness, rho)?;
         Ok(Analysis {
             rho,
+            poles,
             branches,
             points,
             divergence,
@@ -358,6 +372,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         branches,
         points,
         divergence,
+        poles,
         ..
     } = opts.timed(
         &format!(
@@ -367,6 +382,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         ),
         || analyse(rho),
     )?;
+    if let (Some(path), Some(poles)) = (&a.root_locus, &poles) {
+        let top = 1.2 * modes.omega_rad_s[n.min(4) - 1];
+        plot::save(
+            &plot::root_locus(&model.title, &speeds, poles, &points, top),
+            path,
+            opts.force,
+        )?;
+    }
     let method = a.method.name();
     if let Some(path) = &a.csv {
         let mut t = Table::new(&[

@@ -6,11 +6,13 @@
 mod bode;
 mod flutter;
 mod modes;
+mod roots;
 mod time;
 
 pub use bode::bode;
 pub use flutter::flutter_diagram;
 pub use modes::mode_shapes;
+pub use roots::root_locus;
 pub use time::time_response;
 
 use std::path::Path;

@@ -1,0 +1,167 @@
+//! CLI tests of `flexwing ase` and `flexwing flutter --method statespace` (format regression and
+//! bad input; the plant is validated in the library's tests).
+
+mod common;
+use common::*;
+
+fn goland() -> String {
+    example("goland_wing.toml")
+}
+
+#[test]
+fn ase_json_has_the_statespace_shape_with_named_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plant.json");
+    let o = run(&[
+        "ase",
+        &goland(),
+        "--speed",
+        "120",
+        "--modes",
+        "6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    // 6 modes: 12 structural + 2·6 Wagner lags + 2 gust lags + 2 actuator states.
+    assert_eq!(v["states"].as_array().unwrap().len(), 12 + 12 + 2 + 2);
+    assert_eq!(v["inputs"], serde_json::json!(["flap1.command", "gust"]));
+    assert_eq!(
+        v["outputs"],
+        serde_json::json!([
+            "21.v.acc",
+            "21.phi.disp",
+            "flap1.angle",
+            "root.bending_moment",
+            "root.torque"
+        ])
+    );
+    assert_eq!(v["a"].as_array().unwrap().len(), 28);
+    assert_eq!(v["dt"], 0.0);
+    let o = run(&[
+        "ase",
+        &goland(),
+        "--speed",
+        "120",
+        "--modes",
+        "4",
+        "--discrete",
+        "1e-3",
+        "--input",
+        "flap1",
+        "--input",
+        "5.v",
+        "--output",
+        "flap1",
+        "--output",
+        "root.torque",
+        "--out",
+        dir.path().join("d.npz").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("discrete dt = 0.001 s"));
+}
+
+#[test]
+fn statespace_flutter_json() {
+    let o = run(&[
+        "flutter",
+        &goland(),
+        "--method",
+        "statespace",
+        "--speeds",
+        "100:200:21",
+        "--modes",
+        "6",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["method"], "statespace");
+    let u = v["flutter"][0]["speed_m_s"].as_f64().unwrap();
+    assert!((u - 137.0).abs() < 2.0, "{u}");
+    assert_eq!(v["flutter"][0]["branch"], 2);
+}
+
+#[test]
+fn ase_bad_input_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(goland()).unwrap();
+    for (name, from, to, field) in [
+        (
+            "flap_outside",
+            "end = 6.096           # m",
+            "end = 7.0",
+            "flap[0].end",
+        ),
+        (
+            "flap_reversed",
+            "start = 4.572         # m from the root",
+            "start = 6.5",
+            "flap[0].end",
+        ),
+        ("hinge", "hinge = 0.8 ", "hinge = 1.2 ", "flap[0].hinge"),
+        ("hinge0", "hinge = 0.8 ", "hinge = 0.0 ", "flap[0].hinge"),
+        (
+            "actuator",
+            "omega = 150.0 ",
+            "omega = -5.0 ",
+            "actuator.omega",
+        ),
+        (
+            "actuator0",
+            "omega = 150.0 ",
+            "omega = 0.0 ",
+            "actuator.omega",
+        ),
+    ] {
+        assert!(text.contains(from), "{name}");
+        let p = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&p, text.replace(from, to)).unwrap();
+        let o = run(&[
+            "ase",
+            p.to_str().unwrap(),
+            "--speed",
+            "100",
+            "--out",
+            dir.path().join(format!("{name}.json")).to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains(field), "{name}: {}", stderr(&o));
+        assert!(!dir.path().join(format!("{name}.json")).exists());
+    }
+    for (args, want) in [
+        (vec!["--speed", "0"], "--speed"),
+        (vec!["--speed", "-10"], "--speed"),
+        (
+            vec!["--speed", "100", "--input", "flap2"],
+            "flap 2 does not exist",
+        ),
+        (vec!["--speed", "100", "--output", "root.shear"], "--output"),
+    ] {
+        let g = goland();
+        let out = dir.path().join("x.json");
+        let mut a = vec!["ase", g.as_str()];
+        a.extend(args.iter().copied());
+        a.extend(["--out", out.to_str().unwrap()]);
+        let o = run(&a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    let o = run(&[
+        "ase",
+        "--speed",
+        "100",
+        "--out",
+        dir.path().join("p.json").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "the paper wing has no aerodynamics: {}",
+        stderr(&o)
+    );
+}
