@@ -96,11 +96,11 @@ impl Figure for RootLocus<'_> {
                 .map_err(err)?;
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!(
-                        "  flutter {:.1} m/s, {:.1} rad/s",
-                        p.speed_m_s, p.omega_rad_s
+                    format!("flutter {:.1} m/s, {:.1} rad/s", p.speed_m_s, p.omega_rad_s),
+                    (
+                        0.45 * lo.max(-0.6 * self.omega_max),
+                        p.omega_rad_s + 0.03 * self.omega_max,
                     ),
-                    (0.0, p.omega_rad_s),
                     (FONT_FAMILY, 14).into_font(),
                 )))
                 .map_err(err)?;
