@@ -106,3 +106,61 @@ pub fn check_mode_count(n: usize, s: &Structure) -> Result<(), Error> {
     }
     Ok(())
 }
+
+/// The aeroservoelastic plant of a case at `speed` (m/s): `modes` modes (default 10), channels by
+/// name (plant defaults when empty), density from the flag or the case.
+pub fn plant_for(
+    case: Option<&Path>,
+    speed: f64,
+    density: Option<f64>,
+    modes: Option<usize>,
+    inputs: &[String],
+    outputs: &[String],
+) -> Result<
+    (
+        Model,
+        flexwing::statespace::StateSpace,
+        flexwing::modal::Modes,
+    ),
+    Error,
+> {
+    use flexwing::aero::{PlantInput, PlantOutput, default_channels, plant};
+    let model = load_model(case)?;
+    if !(speed > 0.0 && speed.is_finite()) {
+        return Err(flexwing::InputError::new(
+            "--speed",
+            format!("speed must be > 0 m/s, got {speed}"),
+        )
+        .into());
+    }
+    let rho = crate::ase::density(density, None, model.flight.map(|f| f.density_kg_m3))?;
+    let s = assemble(&model);
+    let n = modes.unwrap_or(flexwing::modal::available(&s).min(10));
+    check_mode_count(n, &s)?;
+    let (mut ins, mut outs) = default_channels(&model, &s)?;
+    if !inputs.is_empty() {
+        ins = inputs
+            .iter()
+            .map(|t| PlantInput::parse(t, &model, &s))
+            .collect::<Result<_, _>>()?;
+    }
+    if !outputs.is_empty() {
+        outs = outputs
+            .iter()
+            .map(|t| PlantOutput::parse(t, &model, &s))
+            .collect::<Result<_, _>>()?;
+    }
+    let c = damping_matrix(&s, &model.damping)?;
+    let m = flexwing::modal::solve(&s, Some(n))?;
+    let ss = plant(
+        &model,
+        &s,
+        &m,
+        c.viscous("the aeroservoelastic plant")?,
+        speed,
+        rho,
+        &ins,
+        &outs,
+    )?;
+    Ok((model, ss, m))
+}

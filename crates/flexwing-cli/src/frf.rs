@@ -5,7 +5,9 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::{Error, modal, plot};
 use serde_json::json;
 
-use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, prepare, print_json};
+use crate::common::{
+    ChannelArgs, Options, check_mode_count, check_outputs, plant_for, prepare, print_json,
+};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -17,9 +19,17 @@ pub struct Args {
     /// [default: ω₁/10 to 1.5·ω₈ (or the highest mode), 2000 log points].
     #[arg(long, value_name = "GRID", allow_hyphen_values = true)]
     omega: Option<String>,
-    /// Modal superposition over the first N modes (direct solve when omitted).
+    /// Modal superposition over the first N modes (direct solve when omitted); with --speed the
+    /// plant's modal basis [default 10].
     #[arg(long)]
     modes: Option<usize>,
+    /// Frequency response of the aeroservoelastic plant at this speed (m/s) instead of the
+    /// structure; channels then also take flapN, gust, root.bending_moment, root.torque.
+    #[arg(long, allow_hyphen_values = true)]
+    speed: Option<f64>,
+    /// With --speed: air density (kg/m³) [default: the case's].
+    #[arg(long, allow_hyphen_values = true, requires = "speed")]
+    density: Option<f64>,
     /// Show frequencies in Hz in the text summary (computation and files stay in rad/s).
     #[arg(long)]
     hz: bool,
@@ -44,45 +54,66 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         .as_deref()
         .map(|g| frequency::parse_grid(g, "--omega"))
         .transpose()?;
-    let p = prepare(a.case.as_deref(), &a.channels.inputs, &a.channels.outputs)?;
-    let avail = modal::available(&p.structure);
-    let modes = modal::solve(&p.structure, Some(avail.min(a.modes.unwrap_or(0).max(8))))?;
-    let omega = match grid {
-        Some(g) => g,
-        None => {
-            let top = modes.omega_rad_s[modes.len().min(8) - 1];
-            frequency::parse_grid(
-                &format!("{}:{}:2000:log", modes.omega_rad_s[0] / 10.0, 1.5 * top),
-                "--omega",
-            )?
-        }
+    let default_grid = |modes: &modal::Modes| {
+        let top = modes.omega_rad_s[modes.len().min(8) - 1];
+        frequency::parse_grid(
+            &format!("{}:{}:2000:log", modes.omega_rad_s[0] / 10.0, 1.5 * top),
+            "--omega",
+        )
     };
-    let frf: Frf = match a.modes {
-        Some(n) => {
-            check_mode_count(n, &p.structure)?;
-            let c = p.damping.viscous("a modal frequency response")?;
-            let ss = statespace::build(
-                &p.structure,
-                c,
-                &p.inputs,
-                &p.outputs,
-                Coordinates::Modal {
-                    modes: n,
-                    static_correction: true,
-                },
-            )?;
-            frequency::from_state_space(&ss, &omega)?
-        }
-        None => opts.timed("frequency response", || {
-            frequency::response(&p.structure, &p.damping, &p.inputs, &p.outputs, &omega)
-        })?,
+    let (title, modes, frf): (String, modal::Modes, Frf) = if let Some(u) = a.speed {
+        let (model, ss, modes) = plant_for(
+            a.case.as_deref(),
+            u,
+            a.density,
+            a.modes,
+            &a.channels.inputs,
+            &a.channels.outputs,
+        )?;
+        let omega = match grid {
+            Some(g) => g,
+            None => default_grid(&modes)?,
+        };
+        let frf = opts.timed("plant frequency response", || {
+            frequency::from_state_space(&ss, &omega)
+        })?;
+        (format!("{} at {u} m/s", model.title), modes, frf)
+    } else {
+        let p = prepare(a.case.as_deref(), &a.channels.inputs, &a.channels.outputs)?;
+        let avail = modal::available(&p.structure);
+        let modes = modal::solve(&p.structure, Some(avail.min(a.modes.unwrap_or(0).max(8))))?;
+        let omega = match grid {
+            Some(g) => g,
+            None => default_grid(&modes)?,
+        };
+        let frf: Frf = match a.modes {
+            Some(n) => {
+                check_mode_count(n, &p.structure)?;
+                let c = p.damping.viscous("a modal frequency response")?;
+                let ss = statespace::build(
+                    &p.structure,
+                    c,
+                    &p.inputs,
+                    &p.outputs,
+                    Coordinates::Modal {
+                        modes: n,
+                        static_correction: true,
+                    },
+                )?;
+                frequency::from_state_space(&ss, &omega)?
+            }
+            None => opts.timed("frequency response", || {
+                frequency::response(&p.structure, &p.damping, &p.inputs, &p.outputs, &omega)
+            })?,
+        };
+        (p.model.title.clone(), modes, frf)
     };
     if let Some(path) = &a.csv {
         frf.table().write_csv(path, opts.force)?;
     }
     if let Some(path) = &a.plot {
         plot::save(
-            &plot::bode(&p.model.title, &frf, &modes.omega_rad_s),
+            &plot::bode(&title, &frf, &modes.omega_rad_s),
             path,
             opts.force,
         )?;
@@ -111,10 +142,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     };
     println!(
         "{} — {} points from {:.4} to {:.4} {unit}",
-        p.model.title,
-        omega.len(),
-        omega[0] * scale,
-        omega[omega.len() - 1] * scale
+        title,
+        frf.omega_rad_s.len(),
+        frf.omega_rad_s[0] * scale,
+        frf.omega_rad_s[frf.omega_rad_s.len() - 1] * scale
     );
     println!(
         "natural frequencies ({unit}): {}",

@@ -61,7 +61,18 @@ enum Command {
     Ase(ase::Args),
 }
 
+/// A closed pipe (`flexwing modes --json | head`) ends the process quietly, as for any Unix
+/// tool, instead of a panic from println!.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: resetting a signal disposition to its default before any other thread runs.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() {
+    restore_sigpipe();
     let cli = Cli::parse();
     let opts = common::Options {
         force: cli.force,

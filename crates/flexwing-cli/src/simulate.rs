@@ -50,9 +50,18 @@ pub struct Args {
     duration: Option<f64>,
     #[arg(long, value_enum, default_value_t = Method::Zoh)]
     method: Method,
-    /// Modal coordinates over the first N modes (zoh/foh only).
+    /// Modal coordinates over the first N modes (zoh/foh only); with --speed the plant's basis
+    /// [default 10].
     #[arg(long)]
     modes: Option<usize>,
+    /// Simulate the aeroservoelastic plant at this speed (m/s); inputs then also take flapN
+    /// (flap command, rad) and gust (m/s, e.g. --signal 1-cos:0.2:5), outputs flapN,
+    /// root.bending_moment, root.torque. ZOH or FOH.
+    #[arg(long, allow_hyphen_values = true)]
+    speed: Option<f64>,
+    /// With --speed: air density (kg/m³) [default: the case's].
+    #[arg(long, allow_hyphen_values = true, requires = "speed")]
+    density: Option<f64>,
     /// Initial displacement along a mode shape: K[:AMPLITUDE] (mass-normalised mode K, default amplitude 1).
     #[arg(long, value_name = "K[:A]")]
     initial_mode: Option<String>,
@@ -115,6 +124,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 .hint("use a larger --dt or a shorter --duration")
                 .into(),
         );
+    }
+    if let Some(speed) = a.speed {
+        return simulate_plant(&a, opts, speed, &signals, steps, duration);
     }
     let p = prepare(a.case.as_deref(), &a.inputs, &a.outputs)?;
     let c = p.damping.viscous("a time simulation")?;
@@ -227,6 +239,71 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             Method::Foh => "FOH",
             Method::Newmark => "Newmark",
         },
+        elapsed.as_secs_f64()
+    );
+    for (label, y) in history.outputs.iter().zip(&history.y) {
+        let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        println!(
+            "  {label}: peak |y| = {peak:.6e}, final = {:.6e}",
+            y.last().copied().unwrap_or(0.0)
+        );
+    }
+    Ok(())
+}
+
+/// `simulate --speed`: the aeroservoelastic plant by exact ZOH/FOH discretization.
+fn simulate_plant(
+    a: &Args,
+    opts: &Options,
+    speed: f64,
+    signals: &[Signal],
+    steps: usize,
+    duration: f64,
+) -> Result<(), Error> {
+    let hold = match a.method {
+        Method::Zoh => Hold::Zoh,
+        Method::Foh => Hold::Foh,
+        Method::Newmark => {
+            return Err(InputError::new(
+                "--method",
+                "the aeroservoelastic plant is simulated by zoh or foh",
+            )
+            .into());
+        }
+    };
+    if a.initial_mode.is_some() {
+        return Err(InputError::new("--initial-mode", "not available with --speed").into());
+    }
+    let (model, ss, _) = crate::common::plant_for(
+        a.case.as_deref(),
+        speed,
+        a.density,
+        a.modes,
+        &a.inputs,
+        &a.outputs,
+    )?;
+    let (t, u) = time::sample(signals, a.dt, steps);
+    let started = std::time::Instant::now();
+    let y = time::simulate(&ss, a.dt, hold, &u, &vec![0.0; ss.n_states()]);
+    let elapsed = started.elapsed();
+    let history = TimeHistory {
+        t_s: t,
+        inputs: ss.inputs.clone(),
+        u,
+        outputs: ss.outputs.clone(),
+        y,
+    };
+    if let Some(path) = &a.csv {
+        history.table().write_csv(path, opts.force)?;
+    }
+    let title = format!("{} at {speed} m/s", model.title);
+    if let Some(path) = &a.plot {
+        plot::save(&plot::time_response(&title, &history), path, opts.force)?;
+    }
+    println!(
+        "{title} — {steps} steps of {} s ({duration} s), {} states, {:.3} s",
+        a.dt,
+        ss.n_states(),
         elapsed.as_secs_f64()
     );
     for (label, y) in history.outputs.iter().zip(&history.y) {
