@@ -8,6 +8,12 @@ use flexwing::{Error, InputError, io, modal};
 
 use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, load_model};
 
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AeroArg {
+    Jones,
+    Roger,
+}
+
 #[derive(clap::Args)]
 #[command(after_help = "CHANNELS:
   inputs:  flapN (flap N command, rad), gust (vertical gust velocity, m/s, up), NODE.DOF (force)
@@ -33,6 +39,16 @@ pub struct Args {
     modes: Option<usize>,
     #[command(flatten)]
     channels: ChannelArgs,
+    /// Time-domain aerodynamics: Jones' two-lag C(k) per strip (with flaps and gust), or Roger's
+    /// rational-function fit of the modal aerodynamic matrix (structure and force inputs only).
+    #[arg(long, value_enum, default_value_t = AeroArg::Jones)]
+    aero: AeroArg,
+    /// Roger lag roots (reduced, comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "0.1,0.3,0.6,1.0")]
+    lags: Vec<f64>,
+    /// Roger fit: highest reduced frequency of the k grid (41 points from 0).
+    #[arg(long, default_value_t = 2.0)]
+    k_max: f64,
     /// Discretize with this sample time (s) by zero-order hold.
     #[arg(long, value_name = "DT", allow_hyphen_values = true)]
     discrete: Option<f64>,
@@ -101,18 +117,13 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     }
     let c = damping_matrix(&s, &model.damping)?;
     let modes = modal::solve(&s, Some(n))?;
-    let mut ss = opts.timed("plant", || {
-        plant(
-            &model,
-            &s,
-            &modes,
-            c.viscous("the aeroservoelastic plant")?,
-            a.speed,
-            rho,
-            &inputs,
-            &outputs,
-        )
-    })?;
+    let cv = c.viscous("the aeroservoelastic plant")?;
+    let mut ss = match a.aero {
+        AeroArg::Jones => opts.timed("plant", || {
+            plant(&model, &s, &modes, cv, a.speed, rho, &inputs, &outputs)
+        })?,
+        AeroArg::Roger => roger_plant(&a, &model, &s, &modes, cv, rho, &inputs, &outputs)?,
+    };
     let poles = opts.timed("plant poles", || ss.poles())?;
     if let Some(dt) = a.discrete {
         ss = discretize(&ss, dt, Hold::Zoh);
@@ -129,8 +140,11 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         a.speed,
         ss.n_states(),
         n,
-        ss.states.iter().filter(|s| s.contains("lag")).count(),
-        2 * model.flaps.len(),
+        ss.states
+            .iter()
+            .filter(|s| s.contains("lag") || s.starts_with("roger"))
+            .count(),
+        ss.states.iter().filter(|s| s.starts_with("flap")).count(),
         ss.inputs.len(),
         ss.inputs.join(", "),
         ss.outputs.len(),
@@ -154,4 +168,74 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         None => println!("  {unstable} unstable poles"),
     }
     Ok(())
+}
+
+/// `--aero roger`: the structure with Roger's RFA of its modal aerodynamic matrix. Only force
+/// inputs and DoF outputs exist there; the flap and gust defaults are dropped, and asking for
+/// them is an error.
+#[allow(clippy::too_many_arguments)]
+fn roger_plant(
+    a: &Args,
+    model: &flexwing::model::Model,
+    s: &flexwing::assembly::Structure,
+    modes: &modal::Modes,
+    cv: &flexwing::faer::Mat<f64>,
+    rho: f64,
+    inputs: &[PlantInput],
+    outputs: &[PlantOutput],
+) -> Result<flexwing::statespace::StateSpace, Error> {
+    if !(a.k_max > 0.0 && a.k_max.is_finite()) {
+        return Err(InputError::new("--k-max", format!("must be > 0, got {}", a.k_max)).into());
+    }
+    let unavailable = |label: String, flag: &str| {
+        Error::from(
+            InputError::new(
+                flag,
+                format!("'{label}' is not available with --aero roger"),
+            )
+            .hint("Roger's fit covers the structural modes; use NODE.DOF channels or --aero jones"),
+        )
+    };
+    let mut forces = Vec::new();
+    for i in inputs {
+        match i {
+            PlantInput::Force { eq, label } => forces.push((*eq, label.clone())),
+            _ if a.channels.inputs.is_empty() => {}
+            other => return Err(unavailable(other.label(), "--input")),
+        }
+    }
+    let mut outs = Vec::new();
+    for o in outputs {
+        match o {
+            PlantOutput::Dof {
+                eq,
+                quantity,
+                label,
+            } => outs.push(flexwing::assembly::OutputChannel {
+                label: label.clone(),
+                eq: *eq,
+                quantity: *quantity,
+            }),
+            _ if a.channels.outputs.is_empty() => {}
+            other => return Err(unavailable(other.label(), "--output")),
+        }
+    }
+    let aero =
+        flexwing::aero::AeroModel::new(model, s, modes.shapes(), flexwing::aero::Theory::Unsteady)
+            .ok_or_else(|| {
+                Error::from(InputError::new(
+                    "segment.chord",
+                    "the case has no aerodynamic data",
+                ))
+            })?;
+    let ks: Vec<f64> = (0..=40).map(|i| a.k_max * i as f64 / 40.0).collect();
+    let fit = flexwing::aero::rfa::fit(&aero, &ks, &a.lags)?;
+    println!(
+        "Roger fit over k = 0..{}: {} lags, max error {:.3e} of max |Q|",
+        a.k_max,
+        a.lags.len(),
+        fit.max_rel_error
+    );
+    let cs = modes.shapes().transpose() * cv * modes.shapes();
+    fit.plant(modes, &cs, a.speed, rho, &forces, &outs)
 }

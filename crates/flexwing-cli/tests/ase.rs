@@ -170,20 +170,130 @@ fn ase_bad_input_exits_2() {
 /// in vacuum, and a 1-cos gust on a stable wing dies out (regression of the channel plumbing).
 #[test]
 fn frf_and_simulate_at_speed() {
-    let o = run(&["frf", &goland(), "--speed", "100", "--input", "flap1", "--input", "gust", "--output", "tip.v", "--output", "root.torque", "--omega", "10:500:50", "--json"]);
+    let o = run(&[
+        "frf",
+        &goland(),
+        "--speed",
+        "100",
+        "--input",
+        "flap1",
+        "--input",
+        "gust",
+        "--output",
+        "tip.v",
+        "--output",
+        "root.torque",
+        "--omega",
+        "10:500:50",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let ch: Vec<(String, String)> = v["channels"].as_array().unwrap().iter().map(|c| (c["input"].as_str().unwrap().to_string(), c["output"].as_str().unwrap().to_string())).collect();
-    assert!(ch.contains(&("flap1.command".into(), "21.v.disp".into())) && ch.contains(&("gust".into(), "root.torque".into())), "{ch:?}");
+    let ch: Vec<(String, String)> = v["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["input"].as_str().unwrap().to_string(),
+                c["output"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    assert!(
+        ch.contains(&("flap1.command".into(), "21.v.disp".into()))
+            && ch.contains(&("gust".into(), "root.torque".into())),
+        "{ch:?}"
+    );
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("g.csv");
-    let o = run(&["simulate", &goland(), "--speed", "100", "--input", "gust", "--signal", "1-cos:0.2:5:0.05", "--duration", "20", "--dt", "2e-3", "--output", "tip.v", "--csv", csv.to_str().unwrap()]);
+    let o = run(&[
+        "simulate",
+        &goland(),
+        "--speed",
+        "100",
+        "--input",
+        "gust",
+        "--signal",
+        "1-cos:0.2:5:0.05",
+        "--duration",
+        "20",
+        "--dt",
+        "2e-3",
+        "--output",
+        "tip.v",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().next().unwrap(), "t_s,gust,21.v.disp");
-    let y: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
+    let y: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
     let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    assert!(peak > 1e-3 && y.last().unwrap().abs() < 1e-3 * peak, "peak {peak}, final {}", y.last().unwrap());
-    let o = run(&["simulate", &goland(), "--speed", "100", "--input", "gust", "--signal", "step:1", "--duration", "1", "--method", "newmark"]);
+    assert!(
+        peak > 1e-3 && y.last().unwrap().abs() < 1e-3 * peak,
+        "peak {peak}, final {}",
+        y.last().unwrap()
+    );
+    let o = run(&[
+        "simulate",
+        &goland(),
+        "--speed",
+        "100",
+        "--input",
+        "gust",
+        "--signal",
+        "step:1",
+        "--duration",
+        "1",
+        "--method",
+        "newmark",
+    ]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn roger_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.json");
+    let o = run(&[
+        "ase",
+        &goland(),
+        "--speed",
+        "120",
+        "--modes",
+        "6",
+        "--aero",
+        "roger",
+        "--lags",
+        "0.2,0.8",
+        "--input",
+        "tip.v",
+        "--output",
+        "tip.v.acc",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("Roger fit over k = 0..2: 2 lags"));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["states"].as_array().unwrap().len(), 6 * 4);
+    let o = run(&[
+        "ase",
+        &goland(),
+        "--speed",
+        "120",
+        "--aero",
+        "roger",
+        "--lags",
+        "0.2,-1",
+        "--out",
+        dir.path().join("x.json").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }

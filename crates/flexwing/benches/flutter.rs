@@ -35,22 +35,35 @@ fn goland_pk_200_speeds_10_modes(bencher: divan::Bencher) {
 /// Building the Goland plant (10 modes, flap, actuator, gust) and its poles at one speed.
 #[divan::bench(sample_count = 20)]
 fn goland_plant_and_poles_one_speed(bencher: divan::Bencher) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/goland_wing.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/goland_wing.toml"
+    );
     let model = Model::load(std::path::Path::new(path)).unwrap();
     let s = assemble(&model);
     let modes = modal::solve(&s, Some(10)).unwrap();
     let c = flexwing::faer::Mat::<f64>::zeros(s.len(), s.len());
-    bencher.bench(|| flexwing::aero::plant(&model, &s, &modes, &c, 123.0, 1.225, &[], &[]).unwrap().poles().unwrap());
+    bencher.bench(|| {
+        flexwing::aero::plant(&model, &s, &modes, &c, 123.0, 1.225, &[], &[])
+            .unwrap()
+            .poles()
+            .unwrap()
+    });
 }
 
 /// The state-space flutter sweep over the same 200 speeds as the p-k benchmark.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn goland_statespace_200_speeds_10_modes(bencher: divan::Bencher) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/goland_wing.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/goland_wing.toml"
+    );
     let model = Model::load(std::path::Path::new(path)).unwrap();
     let s = assemble(&model);
     let modes = modal::solve(&s, Some(10)).unwrap();
     let c = flexwing::faer::Mat::<f64>::zeros(s.len(), s.len());
     let speeds: Vec<f64> = (0..200).map(|i| 50.0 + 250.0 * i as f64 / 199.0).collect();
-    bencher.bench(|| flexwing::aero::statespace_flutter(&model, &s, &modes, &c, 1.225, &speeds, 1e-3).unwrap());
+    bencher.bench(|| {
+        flexwing::aero::statespace_flutter(&model, &s, &modes, &c, 1.225, &speeds, 1e-3).unwrap()
+    });
 }

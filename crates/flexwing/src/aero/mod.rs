@@ -6,6 +6,7 @@
 pub mod ase;
 pub mod flap;
 pub mod flutter;
+pub mod rfa;
 pub mod strip;
 pub mod theodorsen;
 

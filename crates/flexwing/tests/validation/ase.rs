@@ -335,3 +335,44 @@ fn discrete_plant_poles_are_exponentials() {
     }
     let _ = Coordinates::Physical;
 }
+
+/// Roger's RFA of the Goland generalized aerodynamic matrix (10 modes, k = 0…2, 4 lags): the fit
+/// error is reported (measured 1.02e-2 of max |Â|; the 2e-2 bound is a regression bound, not a
+/// published value), and the flutter speed from the RFA plant's poles is within 1.5 % of p-k
+/// (validation: measured 136.76 m/s, −0.18 %).
+#[test]
+fn roger_rfa_fit_and_flutter_speed() {
+    let (model, s, modes, c) = goland();
+    let aero = flexwing::aero::AeroModel::new(
+        &model,
+        &s,
+        modes.shapes(),
+        flexwing::aero::Theory::Unsteady,
+    )
+    .unwrap();
+    let ks: Vec<f64> = (0..=40).map(|i| 0.05 * i as f64).collect();
+    let fit = flexwing::aero::rfa::fit(&aero, &ks, &[0.1, 0.3, 0.6, 1.0]).unwrap();
+    eprintln!(
+        "Roger fit, 10 modes, k 0..2, lags 0.1 0.3 0.6 1.0: max error / max |Q| = {:.2e}",
+        fit.max_rel_error
+    );
+    assert!(fit.max_rel_error < 2e-2, "{}", fit.max_rel_error);
+    let cs = modes.shapes().transpose() * &c * modes.shapes();
+    let crit = |u: f64| -> f64 {
+        let ss = fit.plant(&modes, &cs, u, 1.225, &[], &[]).unwrap();
+        ss.poles()
+            .unwrap()
+            .iter()
+            .filter(|l| l.im > 1e-3 * l.norm())
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (mut lo, mut hi) = (100.0, 170.0);
+    assert!(crit(lo) < 0.0 && crit(hi) > 0.0);
+    while hi - lo > 1e-3 {
+        let mid = 0.5 * (lo + hi);
+        if crit(mid) < 0.0 { lo = mid } else { hi = mid }
+    }
+    eprintln!("Roger-plant flutter speed {lo:.3} m/s (p-k 137.002)");
+    assert!((lo - 137.002).abs() / 137.002 < 0.015, "{lo}");
+}
