@@ -283,8 +283,37 @@ fn simulate_plant(
         &a.outputs,
     )?;
     let (t, u) = time::sample(signals, a.dt, steps);
+    // Actuator position and rate limits make the run nonlinear (saturated servo states).
+    let act = model.actuator;
+    let mut limits = Vec::new();
+    for (i, label) in ss.states.iter().enumerate() {
+        if label.ends_with(".angle") && label.starts_with("flap") {
+            if let Some(max) = act.max_angle_rad {
+                limits.push(time::StateLimit::Position {
+                    index: i,
+                    max_abs: max,
+                    rate_index: Some(i + 1),
+                });
+            }
+            if let Some(max) = act.max_rate_rad_s {
+                limits.push(time::StateLimit::Rate {
+                    index: i + 1,
+                    max_abs: max,
+                    of: i,
+                });
+            }
+        }
+    }
+    if !limits.is_empty() && hold != Hold::Zoh {
+        return Err(InputError::new("--method", "actuator limits are simulated with zoh").into());
+    }
     let started = std::time::Instant::now();
-    let y = time::simulate(&ss, a.dt, hold, &u, &vec![0.0; ss.n_states()]);
+    let y = if limits.is_empty() {
+        time::simulate(&ss, a.dt, hold, &u, &vec![0.0; ss.n_states()])
+    } else {
+        eprintln!("actuator limits active: nonlinear simulation (saturated flap angle and rate)");
+        time::simulate_saturated(&ss, a.dt, &u, &vec![0.0; ss.n_states()], &limits)
+    };
     let elapsed = started.elapsed();
     let history = TimeHistory {
         t_s: t,

@@ -297,3 +297,55 @@ fn roger_option() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn actuator_limits_in_simulate() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(goland()).unwrap().replace(
+        "zeta = 0.7\n",
+        "zeta = 0.7\nmax_angle = 0.05\nmax_rate = 1.0\n",
+    );
+    let case = dir.path().join("limited.toml");
+    std::fs::write(&case, text).unwrap();
+    let csv = dir.path().join("f.csv");
+    let o = run(&[
+        "simulate",
+        case.to_str().unwrap(),
+        "--speed",
+        "60",
+        "--input",
+        "flap1",
+        "--signal",
+        "step:0.2",
+        "--duration",
+        "2",
+        "--output",
+        "flap1",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("actuator limits active"));
+    let peak = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap().abs())
+        .fold(0.0, f64::max);
+    assert!(peak <= 0.05 + 1e-12, "{peak}");
+    let o = run(&[
+        "simulate",
+        case.to_str().unwrap(),
+        "--speed",
+        "60",
+        "--input",
+        "flap1",
+        "--signal",
+        "step:0.2",
+        "--duration",
+        "1",
+        "--method",
+        "foh",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -53,6 +53,12 @@ pub struct ActuatorSpec {
     /// Damping ratio ζ_a (default 0.7).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zeta: Option<f64>,
+    /// Position limit |β| ≤ max_angle (rad), nonlinear time simulation only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_angle: Option<f64>,
+    /// Rate limit |β̇| ≤ max_rate (rad/s), nonlinear time simulation only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_rate: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]

@@ -78,6 +78,10 @@ impl Flap {
 pub struct Actuator {
     pub omega_rad_s: f64,
     pub zeta: f64,
+    /// Position limit (rad) for nonlinear time simulation.
+    pub max_angle_rad: Option<f64>,
+    /// Rate limit (rad/s) for nonlinear time simulation.
+    pub max_rate_rad_s: Option<f64>,
 }
 
 /// Flight condition and default speed sweep.
@@ -302,10 +306,20 @@ impl Model {
             None => Actuator {
                 omega_rad_s: 100.0,
                 zeta: 0.7,
+                max_angle_rad: None,
+                max_rate_rad_s: None,
             },
             Some(a) => Actuator {
                 omega_rad_s: positive(a.omega, "actuator.omega", "rad/s")?,
                 zeta: positive(a.zeta.unwrap_or(0.7), "actuator.zeta", "")?,
+                max_angle_rad: a
+                    .max_angle
+                    .map(|v| positive(v, "actuator.max_angle", "rad"))
+                    .transpose()?,
+                max_rate_rad_s: a
+                    .max_rate
+                    .map(|v| positive(v, "actuator.max_rate", "rad/s"))
+                    .transpose()?,
             },
         };
         Ok(Model {

@@ -144,6 +144,75 @@ pub fn sample(signals: &[Signal], dt: f64, steps: usize) -> (Vec<f64>, Vec<Vec<f
 /// state `x0` (for FOH that is ξ₀ = x₀ − Γ₂u₀; [`simulate`] takes care of it). Returns
 /// y[output][k]. Row-major kernels: (n² + n·m + p·n + p·m) multiply–adds a step.
 pub fn run_discrete(sd: &StateSpace, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>> {
+    run_discrete_with(sd, u, x0, |_, _| {})
+}
+
+/// A saturation applied after every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StateLimit {
+    /// State `index` within ±`max_abs`; on the stop, a `rate_index` state pushing further out is
+    /// set to 0 (a servo on its stop).
+    Position {
+        index: usize,
+        max_abs: f64,
+        rate_index: Option<usize>,
+    },
+    /// State `index` (a rate) within ±`max_abs`, and the state it integrates, `of`, moves by at
+    /// most `max_abs`·dt per step.
+    Rate {
+        index: usize,
+        max_abs: f64,
+        of: usize,
+    },
+}
+
+/// ZOH simulation with saturated states (actuator position and rate limits): the linear step,
+/// then every limit applied. A nonlinear simulation; with no limit reached it equals
+/// [`simulate`] with ZOH.
+pub fn simulate_saturated(
+    ss: &StateSpace,
+    dt: f64,
+    u: &[Vec<f64>],
+    x0: &[f64],
+    limits: &[StateLimit],
+) -> Vec<Vec<f64>> {
+    let sd = discretize(ss, dt, Hold::Zoh);
+    run_discrete_with(&sd, u, x0, |x, prev| {
+        // Rates first (they bound the step of the integrated state), then positions.
+        for l in limits {
+            if let StateLimit::Rate { index, max_abs, of } = *l {
+                x[index] = x[index].clamp(-max_abs, max_abs);
+                x[of] = x[of].clamp(prev[of] - max_abs * dt, prev[of] + max_abs * dt);
+            }
+        }
+        for l in limits {
+            if let StateLimit::Position {
+                index,
+                max_abs,
+                rate_index,
+            } = *l
+            {
+                let v = x[index];
+                if v.abs() > max_abs {
+                    x[index] = max_abs.copysign(v);
+                    if let Some(r) = rate_index
+                        && x[r] * v > 0.0
+                    {
+                        x[r] = 0.0;
+                    }
+                }
+            }
+        }
+    })
+}
+
+/// [`run_discrete`] with a hook applied to the new state after every step (new, previous).
+fn run_discrete_with(
+    sd: &StateSpace,
+    u: &[Vec<f64>],
+    x0: &[f64],
+    mut after_step: impl FnMut(&mut [f64], &[f64]),
+) -> Vec<Vec<f64>> {
     let (n, m, p) = (sd.a.nrows(), sd.b.ncols(), sd.c.nrows());
     let steps = u.first().map_or(0, |v| v.len());
     let row_major = |a: &Mat<f64>| -> Vec<f64> {
@@ -173,6 +242,7 @@ pub fn run_discrete(sd: &StateSpace, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>
         for (i, xi) in xn.iter_mut().enumerate() {
             *xi = dot(&ad[i * n..(i + 1) * n], &x) + dot(&bd[i * m..(i + 1) * m], &uk);
         }
+        after_step(&mut xn, &x);
         std::mem::swap(&mut x, &mut xn);
     }
     y

@@ -376,3 +376,43 @@ fn roger_rfa_fit_and_flutter_speed() {
     eprintln!("Roger-plant flutter speed {lo:.3} m/s (p-k 137.002)");
     assert!((lo - 137.002).abs() / 137.002 < 0.015, "{lo}");
 }
+
+/// Actuator limits (nonlinear simulation): a flap command beyond the stops keeps the flap angle
+/// within ±max_angle and its rate within ±max_rate, and the flap rests on the stop; with limits
+/// never reached the saturated run equals the linear ZOH run exactly.
+#[test]
+fn actuator_limits_saturate_the_flap() {
+    use flexwing::time::{StateLimit, simulate_saturated};
+    let (model, s, modes, c) = goland();
+    let inp = [PlantInput::FlapCommand(0)];
+    let out = [PlantOutput::FlapAngle(0)];
+    let ss = plant(&model, &s, &modes, &c, 60.0, 1.225, &inp, &out).unwrap();
+    let ia = ss.states.iter().position(|l| l == "flap1.angle").unwrap();
+    let limits = [
+        StateLimit::Position {
+            index: ia,
+            max_abs: 0.05,
+            rate_index: Some(ia + 1),
+        },
+        StateLimit::Rate {
+            index: ia + 1,
+            max_abs: 1.0,
+            of: ia,
+        },
+    ];
+    let steps = 3000;
+    let u = vec![vec![0.2; steps]];
+    let x0 = vec![0.0; ss.n_states()];
+    let y = simulate_saturated(&ss, 1e-3, &u, &x0, &limits);
+    assert!(y[0].iter().all(|b| b.abs() <= 0.05 + 1e-15));
+    assert!((y[0][steps - 1] - 0.05).abs() < 1e-12);
+    let rate: Vec<f64> = y[0].windows(2).map(|w| (w[1] - w[0]) / 1e-3).collect();
+    assert!(
+        rate.iter().all(|r| r.abs() <= 1.0 + 1e-9),
+        "max rate {}",
+        rate.iter().fold(0.0f64, |m, r| m.max(r.abs()))
+    );
+    let small = vec![vec![1e-4; steps]];
+    let lin = time::simulate(&ss, 1e-3, Hold::Zoh, &small, &x0);
+    assert_eq!(simulate_saturated(&ss, 1e-3, &small, &x0, &limits), lin);
+}
