@@ -287,17 +287,21 @@ fn simulate_plant(
     let act = model.actuator;
     let mut limits = Vec::new();
     for (i, label) in ss.states.iter().enumerate() {
-        if label.ends_with(".angle") && label.starts_with("flap") {
+        if let Some(flap) = label
+            .strip_suffix(".angle")
+            .filter(|f| f.starts_with("flap"))
+        {
+            let rate = ss.states.iter().position(|l| *l == format!("{flap}.rate"));
             if let Some(max) = act.max_angle_rad {
                 limits.push(time::StateLimit::Position {
                     index: i,
                     max_abs: max,
-                    rate_index: Some(i + 1),
+                    rate_index: rate,
                 });
             }
             if let Some(max) = act.max_rate_rad_s {
                 limits.push(time::StateLimit::Rate {
-                    index: i + 1,
+                    index: rate,
                     max_abs: max,
                     of: i,
                 });

@@ -20,7 +20,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
-use super::flap::{JONES_KUSSNER, JONES_WAGNER, flap_coefficients};
+use super::flap::{JONES_KUSSNER, JONES_WAGNER, flap_coefficients, hinge_coefficients};
 use super::strip::{AeroModel, Block};
 use super::theodorsen::Theory;
 use crate::assembly::{Dof, Quantity, Structure, channels};
@@ -51,6 +51,9 @@ pub enum PlantOutput {
     },
     /// Angle of flap `k` (rad).
     FlapAngle(usize),
+    /// Aerodynamic hinge moment of flap `k` (N·m, positive trailing edge down), Theodorsen's
+    /// T_β integrated over the flap span (adds two lag states per flapped segment).
+    HingeMoment(usize),
     /// Root bending moment EI v''(0) (N·m), positive when the tip bends up.
     RootBendingMoment,
     /// Root torque GJ φ'(0) (N·m), positive nose-up twist growing outboard.
@@ -89,6 +92,7 @@ impl PlantOutput {
         match self {
             PlantOutput::Dof { label, .. } => label.clone(),
             PlantOutput::FlapAngle(k) => format!("flap{}.angle", k + 1),
+            PlantOutput::HingeMoment(k) => format!("flap{}.hinge_moment", k + 1),
             PlantOutput::RootBendingMoment => "root.bending_moment".into(),
             PlantOutput::RootTorque => "root.torque".into(),
         }
@@ -100,6 +104,12 @@ impl PlantOutput {
             "root.bending_moment" | "root.moment" => return Ok(PlantOutput::RootBendingMoment),
             "root.torque" => return Ok(PlantOutput::RootTorque),
             _ => {}
+        }
+        if t.ends_with(".hinge_moment") {
+            let k = flap_index(&t, ".hinge_moment", model.flaps.len())
+                .map_err(|m| InputError::new("--output", format!("'{text}': {m}")))?
+                .unwrap_or(0);
+            return Ok(PlantOutput::HingeMoment(k));
         }
         if let Some(k) = flap_index(&t, ".angle", model.flaps.len())
             .map_err(|m| InputError::new("--output", format!("'{text}': {m}")))?
@@ -239,7 +249,7 @@ pub struct PlantBuilder<'a> {
     /// γ of each aerodynamic segment: ∫(N_vᵀ + b(a + ½)N_φᵀ) over the segment.
     gamma: Vec<Vec<f64>>,
     /// (∫N_vᵀ, ∫N_φᵀ) over flap f ∩ segment, per segment and flap; None where they do not overlap.
-    flap_vectors: Vec<Vec<Option<(Vec<f64>, Vec<f64>)>>>,
+    flap_vectors: Vec<Vec<Option<(Vec<f64>, Vec<f64>, f64)>>>,
     root: (Vec<f64>, Vec<f64>),
 }
 
@@ -274,7 +284,10 @@ impl<'a> PlantBuilder<'a> {
                     .iter()
                     .map(|f| {
                         let (lo, hi) = (f.start_m.max(x0), f.end_m.min(x1));
-                        (hi > lo).then(|| load_vectors(model, s, phi, lo, hi))
+                        (hi > lo).then(|| {
+                            let (v, p) = load_vectors(model, s, phi, lo, hi);
+                            (v, p, hi - lo)
+                        })
                     })
                     .collect(),
             );
@@ -314,11 +327,46 @@ impl<'a> PlantBuilder<'a> {
         let (i_eta, i_deta) = (0, n);
         let i_lag = |sg: usize, lag: usize| 2 * n + (2 * sg + lag) * n;
         let i_gust = |sg: usize, lag: usize| 2 * n + 2 * nseg * n + 2 * sg + lag;
-        let i_flap = |f: usize| 2 * n + 2 * nseg * n + 2 * nseg + 2 * f;
-        let nx = 2 * n + 2 * nseg * n + 2 * nseg + 2 * nflap;
+        let (om_a, ze_a) = (model.actuator.omega_rad_s, model.actuator.zeta);
+        // Flap states: angle (and rate for the second-order servo).
+        let second = model.actuator.order == 2;
+        let spf = if second { 2 } else { 1 };
+        let i_flap = |f: usize| 2 * n + 2 * nseg * n + 2 * nseg + spf * f;
+        // Hinge-moment outputs need the C-filtered downwash over each flapped segment.
+        let hinge_pairs: Vec<(usize, usize)> = (0..nseg)
+            .flat_map(|sg| (0..nflap).map(move |f| (sg, f)))
+            .filter(|&(sg, f)| {
+                self.flap_vectors[sg][f].is_some() && outputs.contains(&PlantOutput::HingeMoment(f))
+            })
+            .collect();
+        let i_hinge = |pair: usize, lag: usize| {
+            2 * n + 2 * nseg * n + 2 * nseg + spf * nflap + 2 * pair + lag
+        };
+        let nx = 2 * n + 2 * nseg * n + 2 * nseg + spf * nflap + 2 * hinge_pairs.len();
+        // β̇ and β̈ of a flap as (state terms, command weight). First order: β̇ = ω(β_c − β) and
+        // β̈ ≈ −ωβ̇ (the command's own rate is not an input, so its impulse is left out).
+        let rate_of = |f: usize| -> (Vec<(usize, f64)>, f64) {
+            if second {
+                (vec![(i_flap(f) + 1, 1.0)], 0.0)
+            } else {
+                (vec![(i_flap(f), -om_a)], om_a)
+            }
+        };
+        let acc_of = |f: usize| -> (Vec<(usize, f64)>, f64) {
+            if second {
+                (
+                    vec![
+                        (i_flap(f), -om_a * om_a),
+                        (i_flap(f) + 1, -2.0 * ze_a * om_a),
+                    ],
+                    om_a * om_a,
+                )
+            } else {
+                (vec![(i_flap(f), om_a * om_a)], -om_a * om_a)
+            }
+        };
         let nu = inputs.len();
         let u_col = |want: &PlantInput| inputs.iter().position(|i| i == want);
-        let (om_a, ze_a) = (model.actuator.omega_rad_s, model.actuator.zeta);
         // Generalized-force rows F = Fx x + Fu u (n rows), and the mass I + Σ M_a.
         let mut fx = Mat::<f64>::zeros(n, nx);
         let mut fu = Mat::<f64>::zeros(n, nu);
@@ -385,27 +433,36 @@ impl<'a> PlantBuilder<'a> {
                 }
             }
             for (f, flap) in model.flaps.iter().enumerate() {
-                let Some((hv, hp)) = &self.flap_vectors[sg][f] else {
+                let Some((hv, hp, _)) = &self.flap_vectors[sg][f] else {
                     continue;
                 };
                 let g: Vec<f64> = (0..n).map(|i| hv[i] + bs * (aa + 0.5) * hp[i]).collect();
                 let fc = flap_coefficients(bs, aa, flap.c(), rho, u);
-                // β̈ = ω²β_c − ω²β − 2ζωβ̇.
-                let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
+                let ib = i_flap(f);
                 let cmd = u_col(&PlantInput::FlapCommand(f));
                 for i in 0..n {
                     let lift = |k: usize| hv[i] * fc.lift_nc[k] + hp[i] * fc.moment_nc[k];
-                    let acc = lift(2);
-                    fx[(i, ib)] += lift(0) + circ * 0.5 * g[i] * fc.downwash[0] - acc * om_a * om_a;
-                    fx[(i, ibd)] +=
-                        lift(1) + circ * 0.5 * g[i] * fc.downwash[1] - acc * 2.0 * ze_a * om_a;
-                    if let Some(col) = cmd {
-                        fu[(i, col)] += acc * om_a * om_a;
-                    }
+                    fx[(i, ib)] += lift(0) + circ * 0.5 * g[i] * fc.downwash[0];
+                    add_combo(
+                        &mut fx,
+                        &mut fu,
+                        i,
+                        &rate_of(f),
+                        lift(1) + circ * 0.5 * g[i] * fc.downwash[1],
+                        cmd,
+                    );
+                    add_combo(&mut fx, &mut fu, i, &acc_of(f), lift(2), cmd);
                     for (lag, (_, bi)) in JONES_WAGNER.iter().enumerate() {
                         let rate = u / bs * bi;
                         a[(i_lag(sg, lag) + i, ib)] += rate * g[i] * fc.downwash[0];
-                        a[(i_lag(sg, lag) + i, ibd)] += rate * g[i] * fc.downwash[1];
+                        add_combo(
+                            &mut a,
+                            &mut b,
+                            i_lag(sg, lag) + i,
+                            &rate_of(f),
+                            rate * g[i] * fc.downwash[1],
+                            cmd,
+                        );
                     }
                 }
             }
@@ -419,12 +476,50 @@ impl<'a> PlantBuilder<'a> {
         }
         // Actuator rows.
         for f in 0..nflap {
-            let (ib, ibd) = (i_flap(f), i_flap(f) + 1);
-            a[(ib, ibd)] = 1.0;
-            a[(ibd, ib)] = -om_a * om_a;
-            a[(ibd, ibd)] = -2.0 * ze_a * om_a;
-            if let Some(col) = u_col(&PlantInput::FlapCommand(f)) {
-                b[(ibd, col)] = om_a * om_a;
+            let ib = i_flap(f);
+            let cmd = u_col(&PlantInput::FlapCommand(f));
+            if second {
+                a[(ib, ib + 1)] = 1.0;
+                a[(ib + 1, ib)] = -om_a * om_a;
+                a[(ib + 1, ib + 1)] = -2.0 * ze_a * om_a;
+                if let Some(col) = cmd {
+                    b[(ib + 1, col)] = om_a * om_a;
+                }
+            } else {
+                a[(ib, ib)] = -om_a;
+                if let Some(col) = cmd {
+                    b[(ib, col)] = om_a;
+                }
+            }
+        }
+        // Hinge lag rows: żᵢ = (U/b) bᵢ (r_f − zᵢ), r_f = ∫_flap (−v̇ + Uφ + b(½ − a)φ̇) dx + ℓ Q_β.
+        let hinge_downwash = |pair: usize| -> (Vec<(usize, f64)>, f64) {
+            let (sg, f) = hinge_pairs[pair];
+            let st = aero.segments[sg].aero;
+            let (bs, aa) = (st.semichord_m(), st.a());
+            let (hv, hp, len) = self.flap_vectors[sg][f].as_ref().expect("pairs overlap");
+            let fc = flap_coefficients(bs, aa, model.flaps[f].c(), rho, u);
+            let mut terms: Vec<(usize, f64)> = (0..n)
+                .map(|j| (i_deta + j, -hv[j] + bs * (0.5 - aa) * hp[j]))
+                .collect();
+            terms.extend((0..n).map(|j| (i_eta + j, u * hp[j])));
+            terms.push((i_flap(f), len * fc.downwash[0]));
+            let (rate, rate_cmd) = rate_of(f);
+            terms.extend(rate.iter().map(|&(col, w)| (col, w * len * fc.downwash[1])));
+            (terms, rate_cmd * len * fc.downwash[1])
+        };
+        for pair in 0..hinge_pairs.len() {
+            let bs = aero.segments[hinge_pairs[pair].0].aero.semichord_m();
+            for (lag, (_, bi)) in JONES_WAGNER.iter().enumerate() {
+                let (row, rate) = (i_hinge(pair, lag), u / bs * bi);
+                let (terms, cmd_w) = hinge_downwash(pair);
+                for (col, w) in terms {
+                    a[(row, col)] += rate * w;
+                }
+                if let Some(col) = u_col(&PlantInput::FlapCommand(hinge_pairs[pair].1)) {
+                    b[(row, col)] += rate * cmd_w;
+                }
+                a[(row, row)] -= rate;
             }
         }
         // η rows.
@@ -468,6 +563,46 @@ impl<'a> PlantBuilder<'a> {
                     }
                 }
                 PlantOutput::FlapAngle(f) => c[(r, i_flap(*f))] = 1.0,
+                PlantOutput::HingeMoment(f) => {
+                    for (pair, &(sg, pf)) in hinge_pairs.iter().enumerate() {
+                        if pf != *f {
+                            continue;
+                        }
+                        let st = aero.segments[sg].aero;
+                        let (bs, aa) = (st.semichord_m(), st.a());
+                        let (hv, hp, len) =
+                            self.flap_vectors[sg][pf].as_ref().expect("pairs overlap");
+                        let (nc, circ) = hinge_coefficients(bs, aa, model.flaps[pf].c(), rho, u);
+                        // Non-circulatory: φ̇, φ̈, v̈ over the flap; β, β̇, β̈ times the flap length.
+                        for j in 0..n {
+                            c[(r, i_deta + j)] += nc[0] * hp[j];
+                        }
+                        for k in 0..n {
+                            let w = nc[1] * hp[k] + nc[2] * hv[k];
+                            for j in 0..nx {
+                                c[(r, j)] += w * a[(i_deta + k, j)];
+                            }
+                            for j in 0..nu {
+                                d[(r, j)] += w * b[(i_deta + k, j)];
+                            }
+                        }
+                        let cmd = u_col(&PlantInput::FlapCommand(pf));
+                        c[(r, i_flap(pf))] += len * nc[3];
+                        add_combo(&mut c, &mut d, r, &rate_of(pf), len * nc[4], cmd);
+                        add_combo(&mut c, &mut d, r, &acc_of(pf), len * nc[5], cmd);
+                        // Circulatory: circ · (½ r_f + A₁ z₁ + A₂ z₂).
+                        let (terms, cmd_w) = hinge_downwash(pair);
+                        for (col, w) in terms {
+                            c[(r, col)] += circ * 0.5 * w;
+                        }
+                        if let Some(col) = u_col(&PlantInput::FlapCommand(pf)) {
+                            d[(r, col)] += circ * 0.5 * cmd_w;
+                        }
+                        for (lag, (ai, _)) in JONES_WAGNER.iter().enumerate() {
+                            c[(r, i_hinge(pair, lag))] += circ * ai;
+                        }
+                    }
+                }
                 PlantOutput::RootBendingMoment => {
                     (0..n).for_each(|j| c[(r, i_eta + j)] = root.0[j])
                 }
@@ -501,7 +636,19 @@ impl<'a> PlantBuilder<'a> {
         }
         for f in 0..nflap {
             states.push(format!("flap{}.angle", f + 1));
-            states.push(format!("flap{}.rate", f + 1));
+            if second {
+                states.push(format!("flap{}.rate", f + 1));
+            }
+        }
+        for &(sg, f) in &hinge_pairs {
+            for lag in 0..2 {
+                states.push(format!(
+                    "hingelag{}:flap{}:seg{}",
+                    lag + 1,
+                    f + 1,
+                    aero.segments[sg].segment + 1
+                ));
+            }
         }
         Ok(StateSpace {
             a,
@@ -666,4 +813,21 @@ pub fn statespace_flutter(
         branches,
         points,
     })
+}
+
+/// Adds `weight` × (Σ wᵢ x_{colᵢ} + w_u u_cmd) to row `row` of (`x`, `u`).
+fn add_combo(
+    x: &mut Mat<f64>,
+    u: &mut Mat<f64>,
+    row: usize,
+    combo: &(Vec<(usize, f64)>, f64),
+    weight: f64,
+    cmd: Option<usize>,
+) {
+    for &(col, w) in &combo.0 {
+        x[(row, col)] += weight * w;
+    }
+    if let Some(col) = cmd {
+        u[(row, col)] += weight * combo.1;
+    }
 }

@@ -10,15 +10,18 @@
 //! (lift up, moment nose-up; with a₀ = 2π these are Theodorsen's). Steady: dC_L/dβ = 2T₁₀ and
 //! dC_m,c/4/dβ = −(T₄ + T₁₀)/2, thin-airfoil theory.
 
-/// Theodorsen's T-functions of the hinge position c (|c| < 1) and elastic axis a.
+/// Theodorsen's T-functions of the hinge position c (|c| < 1); T₉ and T₁₃ also depend on a.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TFunctions {
     pub t1: f64,
+    pub t3: f64,
     pub t4: f64,
+    pub t5: f64,
     pub t7: f64,
     pub t8: f64,
     pub t10: f64,
     pub t11: f64,
+    pub t12: f64,
 }
 
 impl TFunctions {
@@ -27,13 +30,50 @@ impl TFunctions {
         let ac = c.acos();
         TFunctions {
             t1: -s * (2.0 + c * c) / 3.0 + c * ac,
+            t3: -(0.125 + c * c) * ac * ac + 0.25 * c * s * ac * (7.0 + 2.0 * c * c)
+                - 0.125 * (1.0 - c * c) * (5.0 * c * c + 4.0),
             t4: -ac + c * s,
+            t5: -(1.0 - c * c) - ac * ac + 2.0 * c * s * ac,
             t7: -(0.125 + c * c) * ac + c * s * (7.0 + 2.0 * c * c) / 8.0,
             t8: -s * (2.0 * c * c + 1.0) / 3.0 + c * ac,
             t10: s + ac,
             t11: ac * (1.0 - 2.0 * c) + s * (2.0 - c),
+            t12: s * (2.0 + c) - ac * (2.0 * c + 1.0),
         }
     }
+    /// T₉ = ½((1 − c²)^{3/2}/3 + a T₄).
+    pub fn t9(&self, c: f64, a: f64) -> f64 {
+        0.5 * ((1.0 - c * c).powf(1.5) / 3.0 + a * self.t4)
+    }
+    /// T₁₃ = ½(−T₇ − (c − a) T₁).
+    pub fn t13(&self, c: f64, a: f64) -> f64 {
+        0.5 * (-self.t7 - (c - a) * self.t1)
+    }
+}
+
+/// Theodorsen's hinge moment per unit span (positive in the sense of β, trailing edge down):
+/// ```text
+/// T_β = −ρb²[(−2T₉ − T₁ + T₄(a − ½)) U b φ̇ + 2T₁₃ b² φ̈ + T₁ b v̈
+///            + (T₅ − T₄T₁₀) U² β/π − T₄T₁₁ U b β̇/(2π) − T₃ b² β̈/π]
+///       − ρU b² T₁₂ C(k) [U φ − v̇ + b(½ − a) φ̇ + Q_β]
+/// ```
+/// (NACA Report 496 with h = −v, α = φ.) Coefficients of the non-circulatory part per
+/// [φ̇, φ̈, v̈, β, β̇, β̈], and the circulatory factor −ρUb²T₁₂ multiplying C·Q.
+pub fn hinge_coefficients(b: f64, a: f64, c: f64, rho: f64, u: f64) -> ([f64; 6], f64) {
+    let t = TFunctions::new(c);
+    let pi = std::f64::consts::PI;
+    let r = -rho * b * b;
+    (
+        [
+            r * (-2.0 * t.t9(c, a) - t.t1 + t.t4 * (a - 0.5)) * u * b,
+            r * 2.0 * t.t13(c, a) * b * b,
+            r * t.t1 * b,
+            r * (t.t5 - t.t4 * t.t10) * u * u / pi,
+            -r * t.t4 * t.t11 * u * b / (2.0 * pi),
+            -r * t.t3 * b * b / pi,
+        ],
+        -rho * u * b * b * t.t12,
+    )
 }
 
 /// Coefficients of the flap loads per unit span, split as in the time-domain plant:

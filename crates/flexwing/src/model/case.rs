@@ -48,9 +48,12 @@ pub struct FlapSpec {
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorSpec {
-    /// Bandwidth ω_a (rad/s) of the second-order servo β̈ + 2ζ_a ω_a β̇ + ω_a² β = ω_a² β_c.
+    /// 1: β̇ = ω_a(β_c − β); 2 (default): β̈ + 2ζ_a ω_a β̇ + ω_a² β = ω_a² β_c.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub order: Option<i64>,
+    /// Bandwidth ω_a (rad/s).
     pub omega: f64,
-    /// Damping ratio ζ_a (default 0.7).
+    /// Damping ratio ζ_a of the second-order servo (default 0.7).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zeta: Option<f64>,
     /// Position limit |β| ≤ max_angle (rad), nonlinear time simulation only.

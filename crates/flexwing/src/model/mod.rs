@@ -73,9 +73,12 @@ impl Flap {
     }
 }
 
-/// Second-order servo β̈ + 2ζω β̇ + ω² β = ω² β_c.
+/// Servo from flap command to flap angle: first order β̇ = ω(β_c − β) or second order
+/// β̈ + 2ζω β̇ + ω² β = ω² β_c.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuator {
+    /// 1 or 2.
+    pub order: u8,
     pub omega_rad_s: f64,
     pub zeta: f64,
     /// Position limit (rad) for nonlinear time simulation.
@@ -304,12 +307,23 @@ impl Model {
         }
         let actuator = match &case.actuator {
             None => Actuator {
+                order: 2,
                 omega_rad_s: 100.0,
                 zeta: 0.7,
                 max_angle_rad: None,
                 max_rate_rad_s: None,
             },
             Some(a) => Actuator {
+                order: match a.order.unwrap_or(2) {
+                    1 => 1,
+                    2 => 2,
+                    o => {
+                        return Err(InputError::new(
+                            "actuator.order",
+                            format!("must be 1 or 2, got {o}"),
+                        ));
+                    }
+                },
                 omega_rad_s: positive(a.omega, "actuator.omega", "rad/s")?,
                 zeta: positive(a.zeta.unwrap_or(0.7), "actuator.zeta", "")?,
                 max_angle_rad: a

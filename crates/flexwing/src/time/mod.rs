@@ -157,10 +157,10 @@ pub enum StateLimit {
         max_abs: f64,
         rate_index: Option<usize>,
     },
-    /// State `index` (a rate) within ±`max_abs`, and the state it integrates, `of`, moves by at
-    /// most `max_abs`·dt per step.
+    /// The state `of` moves by at most `max_abs`·dt per step, and its rate state `index` (when the
+    /// model has one) stays within ±`max_abs`.
     Rate {
-        index: usize,
+        index: Option<usize>,
         max_abs: f64,
         of: usize,
     },
@@ -181,7 +181,9 @@ pub fn simulate_saturated(
         // Rates first (they bound the step of the integrated state), then positions.
         for l in limits {
             if let StateLimit::Rate { index, max_abs, of } = *l {
-                x[index] = x[index].clamp(-max_abs, max_abs);
+                if let Some(i) = index {
+                    x[i] = x[i].clamp(-max_abs, max_abs);
+                }
                 x[of] = x[of].clamp(prev[of] - max_abs * dt, prev[of] + max_abs * dt);
             }
         }

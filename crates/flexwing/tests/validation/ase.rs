@@ -9,7 +9,7 @@ use flexwing::assembly::{assemble, damping_matrix};
 use flexwing::faer::{Mat, c64};
 use flexwing::modal;
 use flexwing::model::Model;
-use flexwing::statespace::{self, Coordinates};
+use flexwing::statespace::{self, Coordinates, StateSpace};
 use flexwing::time::{self, Hold};
 
 fn goland() -> (Model, flexwing::assembly::Structure, modal::Modes, Mat<f64>) {
@@ -395,7 +395,7 @@ fn actuator_limits_saturate_the_flap() {
             rate_index: Some(ia + 1),
         },
         StateLimit::Rate {
-            index: ia + 1,
+            index: Some(ia + 1),
             max_abs: 1.0,
             of: ia,
         },
@@ -415,4 +415,106 @@ fn actuator_limits_saturate_the_flap() {
     let small = vec![vec![1e-4; steps]];
     let lin = time::simulate(&ss, 1e-3, Hold::Zoh, &small, &x0);
     assert_eq!(simulate_saturated(&ss, 1e-3, &small, &x0, &limits), lin);
+}
+
+/// Flap hinge moment (Theodorsen 1935, NACA Report 496, T_β; checked term by term against an
+/// independent coefficient-form implementation while writing it). In steady state, with the
+/// wing's static deformation, the plant's hinge-moment output must equal
+/// −ρU²b²[(T₅ − T₄T₁₀)/π ℓβ + T₁₂(∫_flap φ dx + ℓT₁₀β/π)] (C = 1, no rates), to 1e-6 (the
+/// 2000-point midpoint quadrature of ∫φ).
+#[test]
+fn steady_hinge_moment_matches_theodorsen() {
+    use flexwing::aero::flap::TFunctions;
+    use flexwing::faer::linalg::solvers::Solve;
+    let (model, s, modes, c) = goland();
+    let (u, rho) = (60.0, 1.225);
+    let inp = [PlantInput::FlapCommand(0)];
+    let out = [PlantOutput::parse("flap1.hinge_moment", &model, &s).unwrap()];
+    let ss = plant(&model, &s, &modes, &c, u, rho, &inp, &out).unwrap();
+    assert_eq!(ss.outputs, vec!["flap1.hinge_moment".to_string()]);
+    let x = ss.a.partial_piv_lu().solve(&ss.b);
+    let dc = ss.d[(0, 0)]
+        - (0..ss.n_states())
+            .map(|j| ss.c[(0, j)] * x[(j, 0)])
+            .sum::<f64>();
+    // Static twist integrated over the flap, from the static modal amplitudes −A⁻¹B.
+    let n = modes.len();
+    let flap = model.flaps[0];
+    let seg = model.segments[0].aero.unwrap();
+    let (b, a, cc) = (seg.semichord_m(), seg.a(), flap.c());
+    let m = 2000;
+    let len = flap.end_m - flap.start_m;
+    let mut int_phi = 0.0;
+    for q in 0..m {
+        let xq = flap.start_m + len * (q as f64 + 0.5) / m as f64;
+        for j in 0..n {
+            int_phi += len / m as f64 * shape_at(&model, &s, &modes, j, xq, true) * -x[(j, 0)];
+        }
+    }
+    let t = TFunctions::new(cc);
+    let pi = std::f64::consts::PI;
+    let want = -rho
+        * u
+        * u
+        * b
+        * b
+        * ((t.t5 - t.t4 * t.t10) / pi * len + t.t12 * (int_phi + len * t.t10 / pi));
+    eprintln!(
+        "steady hinge moment per rad of flap at {u} m/s: plant {dc:.6e} N·m, formula {want:.6e} N·m (a = {a:.3})"
+    );
+    assert!((dc - want).abs() < 1e-6 * want.abs(), "{dc} vs {want}");
+}
+
+/// First-order servo: the flap angle's step response is β_c(1 − e^{−ω_a t}) at the samples
+/// (ZOH is exact for a step; 1e-12), and the plant's static response to a flap command does not
+/// depend on the servo's order (1e-9).
+#[test]
+fn first_order_servo() {
+    use flexwing::faer::linalg::solvers::Solve;
+    let (mut model, s, modes, c) = goland();
+    let inp = [PlantInput::FlapCommand(0)];
+    let out = [
+        PlantOutput::FlapAngle(0),
+        PlantOutput::parse("tip.v", &model, &s).unwrap(),
+        PlantOutput::parse("flap1.hinge_moment", &model, &s).unwrap(),
+    ];
+    let dc = |m: &Model| -> (Vec<f64>, StateSpace) {
+        let ss = plant(m, &s, &modes, &c, 60.0, 1.225, &inp, &out).unwrap();
+        let x = ss.a.partial_piv_lu().solve(&ss.b);
+        (
+            (0..3)
+                .map(|r| {
+                    ss.d[(r, 0)]
+                        - (0..ss.n_states())
+                            .map(|j| ss.c[(r, j)] * x[(j, 0)])
+                            .sum::<f64>()
+                })
+                .collect(),
+            ss,
+        )
+    };
+    let (dc2, ss2) = dc(&model);
+    model.actuator.order = 1;
+    let (dc1, ss1) = dc(&model);
+    assert_eq!(ss1.n_states() + 1, ss2.n_states());
+    for r in 0..3 {
+        assert!(
+            (dc1[r] - dc2[r]).abs() < 1e-9 * dc2[r].abs(),
+            "output {r}: {} vs {}",
+            dc1[r],
+            dc2[r]
+        );
+    }
+    let w = model.actuator.omega_rad_s;
+    let y = time::simulate(
+        &ss1,
+        1e-3,
+        Hold::Zoh,
+        &[vec![0.1; 200]],
+        &vec![0.0; ss1.n_states()],
+    );
+    for (k, beta) in y[0].iter().enumerate() {
+        let want = 0.1 * (1.0 - (-w * k as f64 * 1e-3).exp());
+        assert!((beta - want).abs() < 1e-12, "sample {k}: {beta} vs {want}");
+    }
 }
