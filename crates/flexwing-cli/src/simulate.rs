@@ -241,13 +241,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         },
         elapsed.as_secs_f64()
     );
-    for (label, y) in history.outputs.iter().zip(&history.y) {
-        let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        println!(
-            "  {label}: peak |y| = {peak:.6e}, final = {:.6e}",
-            y.last().copied().unwrap_or(0.0)
-        );
-    }
+    report_outputs(&history);
     Ok(())
 }
 
@@ -339,6 +333,12 @@ fn simulate_plant(
         ss.n_states(),
         elapsed.as_secs_f64()
     );
+    report_outputs(&history);
+    Ok(())
+}
+
+/// Peak and final value of every output, one line each.
+fn report_outputs(history: &TimeHistory) {
     for (label, y) in history.outputs.iter().zip(&history.y) {
         let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         println!(
@@ -346,5 +346,4 @@ fn simulate_plant(
             y.last().copied().unwrap_or(0.0)
         );
     }
-    Ok(())
 }
