@@ -29,9 +29,8 @@ fn statespace_json_has_the_documented_shape() {
     assert_eq!(v["a"].as_array().unwrap().len(), 24);
     assert_eq!(v["b"][0].as_array().unwrap().len(), 2);
     assert_eq!(v["c"].as_array().unwrap().len(), 2);
-    assert_eq!(
+    assert!(
         v["d"][0][0].as_f64().unwrap() > 0.0,
-        true,
         "acceleration output has feed-through"
     );
     assert_eq!(v["inputs"], serde_json::json!(["5.v", "5.phi"]));

@@ -186,10 +186,11 @@ pub struct PointMassSpec {
     pub offset: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum SupportSpec {
     /// Root DoFs eliminated (exact).
+    #[default]
     Clamped,
     /// The paper's method: large coefficients added on the root DoFs.
     Penalty {
@@ -209,15 +210,10 @@ pub fn default_penalty_mass() -> f64 {
     1.0
 }
 
-impl Default for SupportSpec {
-    fn default() -> Self {
-        SupportSpec::Clamped
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum DampingSpec {
+    #[default]
     None,
     /// C = a0·M + a1·K.
     Rayleigh {
@@ -239,15 +235,7 @@ pub enum DampingSpec {
         default: Option<f64>,
     },
     /// Hysteretic: complex stiffness (1 + i·g)·K, frequency domain only.
-    Structural {
-        g: f64,
-    },
-}
-
-impl Default for DampingSpec {
-    fn default() -> Self {
-        DampingSpec::None
-    }
+    Structural { g: f64 },
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
