@@ -8,6 +8,7 @@ mod common;
 mod flutter;
 mod frf;
 mod modes;
+mod report;
 mod simulate;
 mod statespace;
 
@@ -59,6 +60,10 @@ enum Command {
     ///
     /// Example: flexwing ase examples/goland_wing.toml --speed 123 --out plant.mat
     Ase(ase::Args),
+    /// Self-contained HTML report (case, modes, Bode, chirp response, flutter) with SVG/PNG/CSV.
+    ///
+    /// Example: flexwing report examples/goland_wing.toml --out goland_report
+    Report(report::Args),
 }
 
 /// A closed pipe (`flexwing modes --json | head`) ends the process quietly, as for any Unix
@@ -87,6 +92,7 @@ fn main() {
         Command::Simulate(a) => simulate::run(a, &opts),
         Command::Flutter(a) => flutter::run(a, &opts),
         Command::Ase(a) => ase::run(a, &opts),
+        Command::Report(a) => report::run(a, &opts),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

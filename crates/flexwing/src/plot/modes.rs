@@ -11,6 +11,9 @@ use crate::element::hermite;
 use crate::modal::{ModeLabel, Modes};
 use crate::model::Model;
 
+/// At most this many modes are drawn (more are unreadable); the rest are in the tables.
+pub const MAX_MODES: usize = 8;
+
 /// Points per element for the interpolated curves.
 const SUBDIV: usize = 12;
 
@@ -67,7 +70,8 @@ pub fn interpolate(
 /// The mode-shape figure: bending (and coupled) modes on top, torsion (and coupled) below.
 pub fn mode_shapes(model: &Model, dofs: &DofMap, modes: &Modes) -> ModeShapes {
     let mut curves = Vec::new();
-    for i in 0..modes.len() {
+    let shown = modes.len().min(MAX_MODES);
+    for i in 0..shown {
         let legend = format!(
             "{} {}: {:.2} rad/s ({:.2} Hz)",
             modes.names[i],
@@ -93,8 +97,13 @@ pub fn mode_shapes(model: &Model, dofs: &DofMap, modes: &Modes) -> ModeShapes {
             ));
         }
     }
+    let title = if shown < modes.len() {
+        format!("{} (first {shown} of {} modes)", model.title, modes.len())
+    } else {
+        model.title.clone()
+    };
     ModeShapes {
-        title: model.title.clone(),
+        title,
         curves,
         span_m: model.span_m(),
     }

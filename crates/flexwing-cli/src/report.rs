@@ -1,0 +1,380 @@
+//! `flexwing report`: one self-contained HTML page (inline SVG, no scripts, no network) with the
+//! case summary, modes, Bode plots, a chirp response and, with aerodynamic data, the flutter
+//! summary; every figure also as SVG and PNG and every table as CSV beside it.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use flexwing::aero::{AeroModel, FlutterProblem, Theory, divergence_speed};
+use flexwing::assembly::{assemble, channels, damping_matrix};
+use flexwing::io::{Table, write_atomic};
+use flexwing::model::Model;
+use flexwing::plot::{self, Figure};
+use flexwing::statespace::{self, Coordinates};
+use flexwing::time::{self, Hold, Signal, TimeHistory};
+use flexwing::{Error, InputError, frequency, modal};
+
+use crate::common::{Options, load_model};
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "EXAMPLE:\n  flexwing report examples/goland_wing.toml --out goland_report\n  (then open goland_report/index.html)"
+)]
+pub struct Args {
+    /// Case file (TOML); the built-in paper wing when omitted.
+    case: Option<PathBuf>,
+    /// Output directory (created if missing); index.html and the figure and table files go there.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A section of the page: heading, text, figures (file stem, SVG) and tables (file stem, table).
+#[derive(Default)]
+struct Page {
+    body: String,
+    files: Vec<(PathBuf, Vec<u8>)>,
+}
+
+impl Page {
+    fn heading(&mut self, h: &str) {
+        let _ = writeln!(self.body, "<h2>{}</h2>", esc(h));
+    }
+    fn para(&mut self, t: &str) {
+        let _ = writeln!(self.body, "<p>{}</p>", esc(t));
+    }
+    fn figure(
+        &mut self,
+        dir: &Path,
+        stem: &str,
+        fig: &impl Figure,
+        caption: &str,
+        opts: &Options,
+    ) -> Result<(), Error> {
+        let svg = plot::to_svg(fig).map_err(|m| Error::Write {
+            path: dir.join(format!("{stem}.svg")),
+            message: m,
+        })?;
+        let _ = writeln!(
+            self.body,
+            "<figure id=\"{stem}\">{svg}<figcaption>{} (<a href=\"{stem}.svg\">SVG</a>, <a href=\"{stem}.png\">PNG</a>)</figcaption></figure>",
+            esc(caption)
+        );
+        self.files
+            .push((dir.join(format!("{stem}.svg")), svg.into_bytes()));
+        plot::save(fig, &dir.join(format!("{stem}.png")), opts.force)
+    }
+    /// A table, its first `max_rows` rows on the page (numbers to 6 significant digits), all of
+    /// it in the CSV.
+    fn table(&mut self, dir: &Path, stem: &str, t: &Table, caption: &str, max_rows: usize) {
+        let more = if t.rows.len() > max_rows {
+            format!(", first {max_rows} of {} rows", t.rows.len())
+        } else {
+            String::new()
+        };
+        let head: String = t
+            .headers
+            .iter()
+            .map(|h| format!("<th>{}</th>", esc(h)))
+            .collect();
+        let _ = writeln!(
+            self.body,
+            "<table id=\"{stem}\"><caption>{}{more} (<a href=\"{stem}.csv\">CSV</a>)</caption><tr>{head}</tr>",
+            esc(caption)
+        );
+        let cell = |c: &str| match c.parse::<f64>() {
+            Ok(x) if c.contains('.') || c.contains('e') => num(x),
+            _ => c.to_string(),
+        };
+        for r in t.rows.iter().take(max_rows) {
+            let row: String = r
+                .iter()
+                .map(|c| format!("<td>{}</td>", esc(&cell(c))))
+                .collect();
+            let _ = writeln!(self.body, "<tr>{row}</tr>");
+        }
+        let _ = writeln!(self.body, "</table>");
+        self.files
+            .push((dir.join(format!("{stem}.csv")), t.to_csv()));
+    }
+}
+
+/// Six significant digits, plain between 1e-3 and 1e6.
+fn num(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    if (1e-3..1e6).contains(&x.abs()) {
+        let decimals = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+fn summary_tables(model: &Model, dofs: usize) -> (Table, Table) {
+    let mut t = Table::new(&["quantity", "value"]);
+    for (k, v) in [
+        ("title", model.title.clone()),
+        ("span_m", num(model.span_m())),
+        ("segments", model.segments.len().to_string()),
+        ("elements", model.elements.len().to_string()),
+        ("nodes", model.node_count().to_string()),
+        ("free_dofs", dofs.to_string()),
+        ("total_mass_kg", num(model.total_mass_kg())),
+        ("point_masses", model.point_masses.len().to_string()),
+        ("flaps", model.flaps.len().to_string()),
+    ] {
+        t.push(vec![k.to_string(), v]);
+    }
+    let mut s = Table::new(&[
+        "segment",
+        "length_m",
+        "elements",
+        "EI_N_m2",
+        "GJ_N_m2",
+        "m_kg_m",
+        "j_kg_m",
+        "cg_offset_m",
+        "chord_m",
+        "elastic_axis",
+    ]);
+    for (i, seg) in model.segments.iter().enumerate() {
+        let p = seg.props;
+        s.push(vec![
+            (i + 1).to_string(),
+            num(seg.length_m),
+            seg.elements.to_string(),
+            num(p.ei),
+            num(p.gj),
+            num(p.m),
+            num(p.j),
+            num(p.cg_offset_m),
+            seg.aero.map_or("-".into(), |a| num(a.chord_m)),
+            seg.aero.map_or("-".into(), |a| num(a.elastic_axis)),
+        ]);
+    }
+    (t, s)
+}
+
+pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
+    let dir = a.out.clone();
+    if dir.exists() && !dir.is_dir() {
+        return Err(InputError::new(
+            "--out",
+            format!("{} exists and is not a directory", dir.display()),
+        )
+        .into());
+    }
+    if dir.join("index.html").exists() && !opts.force {
+        return Err(InputError::new(
+            "--out",
+            format!("{} already exists", dir.join("index.html").display()),
+        )
+        .hint("pass --force to overwrite the report")
+        .into());
+    }
+    let model = load_model(a.case.as_deref())?;
+    std::fs::create_dir_all(&dir).map_err(|e| Error::Io {
+        path: dir.clone(),
+        source: e,
+    })?;
+    let s = assemble(&model);
+    let avail = modal::available(&s);
+    let modes = modal::solve(&s, Some(if avail <= 60 { avail } else { 10 }))?;
+    let mut page = Page::default();
+
+    page.heading("Case");
+    if !model.description.is_empty() {
+        page.para(&model.description);
+    }
+    let (summary, segments) = summary_tables(&model, avail);
+    page.table(
+        &dir,
+        "summary",
+        &summary,
+        "Model summary (SI units)",
+        usize::MAX,
+    );
+    page.table(&dir, "segments", &segments, "Segments", usize::MAX);
+
+    page.heading("Modes");
+    page.table(
+        &dir,
+        "modes",
+        &modes.table(),
+        "Natural frequencies, labels and kinetic-energy fractions",
+        12,
+    );
+    page.figure(
+        &dir,
+        "mode_shapes",
+        &plot::mode_shapes(&model, &s.dofs, &modes),
+        "Mode shapes along the span, interpolated with the element shape functions",
+        opts,
+    )?;
+
+    page.heading("Frequency response");
+    let damping = damping_matrix(&s, &model.damping)?;
+    let inputs = channels::parse_inputs(&[], &s.dofs)?;
+    let outputs = channels::parse_outputs(&[], &s.dofs)?;
+    let top = modes.omega_rad_s[modes.len().min(8) - 1];
+    let omega = frequency::parse_grid(
+        &format!("{}:{}:1500:log", modes.omega_rad_s[0] / 10.0, 1.5 * top),
+        "--omega",
+    )?;
+    let frf = frequency::response(&s, &damping, &inputs, &outputs, &omega)?;
+    page.figure(
+        &dir,
+        "bode",
+        &plot::bode(&model.title, &frf, &modes.omega_rad_s),
+        "Tip force and tip torque to tip deflection and twist; dashed lines: natural frequencies",
+        opts,
+    )?;
+    page.files.push((dir.join("frf.csv"), frf.table().to_csv()));
+    page.para("The full response is in frf.csv.");
+
+    if let Ok(c) = damping.viscous("time response") {
+        page.heading("Time response");
+        let f_end = modes.f_hz()[modes.len().min(3) - 1] * 1.2;
+        let chirp = Signal::Chirp {
+            f0_hz: 0.0,
+            f1_hz: f_end,
+            t_s: 10.0,
+            amplitude: 1.0,
+        };
+        let inp = channels::parse_inputs(&["tip.v".into()], &s.dofs)?;
+        let out = channels::parse_outputs(&["tip.v.acc".into(), "tip.v".into()], &s.dofs)?;
+        let ss = statespace::build(
+            &s,
+            c,
+            &inp,
+            &out,
+            Coordinates::Modal {
+                modes: modes.len().min(12),
+                static_correction: false,
+            },
+        )?;
+        let dt = 1e-3;
+        let (t, u) = time::sample(std::slice::from_ref(&chirp), dt, 10_001);
+        let y = time::simulate(&ss, dt, Hold::Zoh, &u, &vec![0.0; ss.n_states()]);
+        let h = TimeHistory {
+            t_s: t,
+            inputs: ss.inputs.clone(),
+            u,
+            outputs: ss.outputs.clone(),
+            y,
+        };
+        page.figure(
+            &dir,
+            "chirp",
+            &plot::time_response(&model.title, &h),
+            &format!(
+                "Response to a 1 N chirp 0–{f_end:.1} Hz at the tip over 10 s (ZOH, {} modes)",
+                modes.len().min(12)
+            ),
+            opts,
+        )?;
+        page.files.push((dir.join("chirp.csv"), h.table().to_csv()));
+    }
+
+    if model.segments.iter().any(|s| s.aero.is_some()) {
+        page.heading("Flutter");
+        let flight = model.flight.unwrap_or(flexwing::model::Flight {
+            density_kg_m3: 1.225,
+            speed_min_m_s: 10.0,
+            speed_max_m_s: 300.0,
+            speed_count: 100,
+        });
+        let n = avail.min(10);
+        let fm = modal::solve(&s, Some(n))?;
+        let aero = AeroModel::new(&model, &s, fm.shapes(), Theory::Unsteady)
+            .expect("aerodynamic segments");
+        let cs = match damping_matrix(&s, &model.damping)? {
+            flexwing::assembly::DampingMatrix::Viscous(c) => {
+                fm.shapes().transpose() * &c * fm.shapes()
+            }
+            _ => flexwing::faer::Mat::zeros(n, n),
+        };
+        let rho = flight.density_kg_m3;
+        let problem = FlutterProblem {
+            aero: &aero,
+            modes: &fm,
+            damping: cs,
+            g: 0.0,
+            rho,
+        };
+        let speeds: Vec<f64> = (0..flight.speed_count)
+            .map(|i| {
+                flight.speed_min_m_s
+                    + (flight.speed_max_m_s - flight.speed_min_m_s) * i as f64
+                        / (flight.speed_count - 1) as f64
+            })
+            .collect();
+        let (branches, points) = problem.pk(&speeds, 1e-3)?;
+        let identity = flexwing::faer::Mat::<f64>::identity(s.len(), s.len());
+        let phys = AeroModel::new(&model, &s, identity.as_ref(), Theory::Steady)
+            .expect("aerodynamic segments");
+        let div = divergence_speed(&phys, &s.stiffness().to_owned(), rho)?;
+        let mut t = Table::new(&["kind", "speed_m_s", "omega_rad_s", "f_hz", "k", "branch"]);
+        for f in &points {
+            t.push(vec![
+                "flutter".into(),
+                num(f.speed_m_s),
+                num(f.omega_rad_s),
+                num(f.omega_rad_s / (2.0 * std::f64::consts::PI)),
+                num(f.k),
+                f.label.clone(),
+            ]);
+        }
+        if let Some(u) = div {
+            t.push(vec![
+                "divergence".into(),
+                num(u),
+                "0".into(),
+                "0".into(),
+                "0".into(),
+                "-".into(),
+            ]);
+        }
+        page.para(&format!("p-k method, Theodorsen strip theory, ρ = {rho} kg/m³, {n} modes, {} speeds from {} to {} m/s.", speeds.len(), speeds[0], speeds[speeds.len() - 1]));
+        if points.is_empty() {
+            page.para(&format!(
+                "No flutter below {} m/s.",
+                speeds[speeds.len() - 1]
+            ));
+        }
+        page.table(&dir, "flutter", &t, "Flutter and divergence", usize::MAX);
+        page.figure(
+            &dir,
+            "vg",
+            &plot::flutter_diagram(&model.title, &branches, &points),
+            "V-g and V-f diagrams; circles: flutter points",
+            opts,
+        )?;
+    }
+
+    let html = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t} — flexwing report</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:2px 8px;text-align:right}}caption{{text-align:left;font-weight:bold}}figure{{margin:1em 0}}figure svg{{max-width:100%;height:auto}}</style></head>\n<body><h1>{t}</h1>\n<p>flexwing {v}: Euler–Bernoulli beam elements with torsion, SI units.</p>\n{b}</body></html>\n",
+        t = esc(&model.title),
+        v = env!("CARGO_PKG_VERSION"),
+        b = page.body
+    );
+    for (path, bytes) in &page.files {
+        write_atomic(path, bytes, true)?;
+    }
+    write_atomic(&dir.join("index.html"), html.as_bytes(), true)?;
+    println!(
+        "{}: report written to {} ({} files)",
+        model.title,
+        dir.join("index.html").display(),
+        page.files.len() + 1 + page.body.matches("<figure").count()
+    );
+    Ok(())
+}

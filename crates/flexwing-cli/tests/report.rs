@@ -1,0 +1,156 @@
+//! `flexwing report`: the files beside the page, a self-contained page, and (where Chromium is
+//! installed; CI installs Debian's) a real headless-browser render: the DOM holds every figure as
+//! a non-empty SVG, no console message is logged, and a screenshot is kept under target/.
+
+mod common;
+use common::*;
+
+use std::path::Path;
+use std::process::Command;
+
+fn chromium() -> Option<String> {
+    ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .find(|b| {
+            Command::new(b)
+                .arg("--version")
+                .output()
+                .map(|o| o.status.success())
+                .unwrap_or(false)
+        })
+        .map(|b| b.to_string())
+}
+
+fn browser(bin: &str, extra: &[&str], page: &Path) -> std::process::Output {
+    let profile = tempfile::tempdir().unwrap();
+    let mut cmd = Command::new(bin);
+    cmd.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--enable-logging=stderr",
+        "--v=0",
+    ])
+    .arg(format!("--user-data-dir={}", profile.path().display()))
+    .args(extra)
+    .arg(format!("file://{}", page.display()));
+    cmd.output().expect("chromium runs")
+}
+
+fn check_report(case: Option<&str>, figures: &[&str], tables: &[&str], shot: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let mut args = vec!["report"];
+    let c;
+    if let Some(name) = case {
+        c = example(name);
+        args.push(&c);
+    }
+    args.extend(["--out", out.to_str().unwrap()]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for f in figures {
+        for ext in ["svg", "png"] {
+            assert!(
+                out.join(format!("{f}.{ext}")).is_file(),
+                "{f}.{ext} missing"
+            );
+        }
+        assert!(
+            html.contains(&format!("<figure id=\"{f}\"><svg")),
+            "figure {f} not inline"
+        );
+    }
+    for t in tables {
+        assert!(out.join(format!("{t}.csv")).is_file(), "{t}.csv missing");
+    }
+    assert_eq!(html.matches("<svg").count(), figures.len());
+    assert!(
+        !html.contains("<script") && !html.contains("src=") && !html.contains("href=\"http"),
+        "the page must be self-contained"
+    );
+    // Refuses to overwrite without --force.
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+
+    let Some(bin) = chromium() else {
+        assert!(
+            std::env::var("FLEXWING_BROWSER_TEST").is_err(),
+            "FLEXWING_BROWSER_TEST is set but no Chromium was found"
+        );
+        eprintln!("skipped the browser check: no chromium on PATH");
+        return;
+    };
+    let page = out.join("index.html");
+    let dom = browser(&bin, &["--dump-dom"], &page);
+    let dom_text = String::from_utf8_lossy(&dom.stdout);
+    let logs = String::from_utf8_lossy(&dom.stderr);
+    assert!(dom.status.success(), "{logs}");
+    let svgs: Vec<&str> = dom_text.split("<svg").skip(1).collect();
+    assert_eq!(
+        svgs.len(),
+        figures.len(),
+        "rendered DOM has {} svg elements",
+        svgs.len()
+    );
+    for (i, svg) in svgs.iter().enumerate() {
+        let body = &svg[..svg.find("</svg>").expect("closed svg")];
+        assert!(
+            body.contains("<polyline") || body.contains("<circle"),
+            "svg {i} has no curves"
+        );
+        assert!(body.contains("<text"), "svg {i} has no text");
+    }
+    assert!(
+        !logs.contains(":CONSOLE") && !logs.contains("Uncaught"),
+        "console messages:\n{logs}"
+    );
+    let target = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let shot_path = target.join(shot);
+    let _ = std::fs::remove_file(&shot_path);
+    let o = browser(
+        &bin,
+        &[
+            "--window-size=1200,5200",
+            &format!("--screenshot={}", shot_path.display()),
+        ],
+        &page,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = std::fs::read(&shot_path).expect("screenshot written");
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 100_000,
+        "screenshot of {} bytes",
+        png.len()
+    );
+    eprintln!("browser check passed; screenshot {}", shot_path.display());
+}
+
+#[test]
+fn report_of_the_builtin_paper_wing() {
+    check_report(
+        None,
+        &["mode_shapes", "bode", "chirp"],
+        &["summary", "segments", "modes", "frf", "chirp"],
+        "report-paper-wing.png",
+    );
+}
+
+#[test]
+fn report_of_the_goland_wing_with_flutter() {
+    check_report(
+        Some("goland_wing.toml"),
+        &["mode_shapes", "bode", "chirp", "vg"],
+        &["summary", "segments", "modes", "frf", "chirp", "flutter"],
+        "report-goland-wing.png",
+    );
+}
