@@ -64,6 +64,13 @@ enum Command {
     ///
     /// Example: flexwing report examples/goland_wing.toml --out goland_report
     Report(report::Args),
+    /// Shell completions on stdout.
+    ///
+    /// Example: flexwing completions bash > /etc/bash_completion.d/flexwing
+    Completions {
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
 }
 
 /// A closed pipe (`flexwing modes --json | head`) ends the process quietly, as for any Unix
@@ -93,6 +100,16 @@ fn main() {
         Command::Flutter(a) => flutter::run(a, &opts),
         Command::Ase(a) => ase::run(a, &opts),
         Command::Report(a) => report::run(a, &opts),
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "flexwing",
+                &mut std::io::stdout(),
+            );
+            Ok(())
+        }
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

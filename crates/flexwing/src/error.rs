@@ -65,7 +65,9 @@ pub enum Error {
     /// Bad input: exit code 2.
     #[error("{0}")]
     Input(Box<InputError>),
-    #[error("{matrix} matrix is not positive definite after constraints ({free_dofs} free DoFs)")]
+    #[error(
+        "{matrix} matrix is not positive definite after constraints ({free_dofs} free DoFs) (hint: check the stiffnesses, masses and inertias of the case)"
+    )]
     NotPositiveDefinite {
         matrix: &'static str,
         free_dofs: usize,
@@ -82,10 +84,11 @@ pub enum Error {
 }
 
 impl Error {
-    /// 2 for bad input, 1 for a failed analysis or I/O failure.
+    /// 2 for bad input (including matrices the input makes indefinite), 1 for a failed
+    /// analysis or I/O failure.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Input(_) => 2,
+            Error::Input(_) | Error::NotPositiveDefinite { .. } => 2,
             _ => 1,
         }
     }

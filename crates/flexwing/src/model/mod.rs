@@ -243,6 +243,10 @@ impl Model {
             positive(p.mass, &format!("{f}.mass"), "kg")?;
             non_negative(p.inertia, &format!("{f}.inertia"), "kg·m²")?;
             finite(p.offset, &format!("{f}.offset"), "m")?;
+            if p.inertia < p.mass * p.offset * p.offset {
+                return Err(InputError::new(format!("{f}.inertia"), format!("{} kg·m² is less than mass·offset² = {} kg·m²: the mass matrix would not be positive definite", p.inertia, p.mass * p.offset * p.offset))
+                    .hint("inertia is about the elastic axis and includes mass·offset²"));
+            }
             point_masses.push(PointMass {
                 node,
                 mass_kg: p.mass,
@@ -664,6 +668,12 @@ fn validate_segment(s: &SegmentSpec, f: &str) -> Result<Segment, InputError> {
             })
         }
     };
+    // Positive kinetic energy of a section: j ≥ m·e² (the polar inertia about the elastic axis
+    // includes the parallel-axis term of the CG offset).
+    if j < m * cg_offset_m * cg_offset_m {
+        return Err(InputError::new(format!("{f}.j"), format!("{j} kg·m is less than m·e² = {} kg·m for cg_offset {cg_offset_m} m: the mass matrix would not be positive definite", m * cg_offset_m * cg_offset_m))
+            .hint("j is the polar inertia about the elastic axis, j = j_cg + m·e²"));
+    }
     Ok(Segment {
         length_m,
         elements: s.elements as usize,

@@ -1,0 +1,258 @@
+//! One case per row of docs/errors.md: the real binary, exit code 2, a one-line message that
+//! names what the row says, no panic, and no output file left behind.
+
+mod common;
+use common::*;
+
+const GOOD: &str =
+    "[[segment]]\nlength = 1.0\nelements = 4\nEI = 100.0\nGJ = 50.0\nm = 1.0\nj = 0.01\n";
+
+/// Runs `args` (the case file, when given, is written to DIR/case.toml and put first after the
+/// subcommand) and checks exit 2, one line, no panic, the wanted texts and no `DIR/out.csv`.
+fn row(n: u32, case: Option<&str>, args: &[&str], wants: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let mut a: Vec<String> = vec![args[0].to_string()];
+    if let Some(text) = case {
+        let p = dir.path().join("case.toml");
+        std::fs::write(&p, text).unwrap();
+        a.push(p.to_string_lossy().into_owned());
+    }
+    a.extend(args[1..].iter().map(|s| {
+        s.replace("OUT", out.to_str().unwrap())
+            .replace("DIR", dir.path().to_str().unwrap())
+    }));
+    let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "row {n} {a:?}: {err}");
+    assert!(!err.contains("panicked"), "row {n}: {err}");
+    if !wants.contains(&"USAGE") {
+        assert_eq!(
+            err.trim().lines().count(),
+            1,
+            "row {n}: one line, got {err}"
+        );
+    }
+    for w in wants.iter().filter(|w| **w != "USAGE") {
+        assert!(err.contains(w), "row {n}: '{w}' not in {err}");
+    }
+    assert!(!out.exists(), "row {n} left {}", out.display());
+}
+
+#[test]
+fn every_row_of_the_bad_input_table() {
+    row(
+        1,
+        Some("[[segment]\nlength = 1"),
+        &["check"],
+        &["case.toml:1:"],
+    );
+    row(
+        2,
+        Some(&format!("{GOOD}colour = 3\n")),
+        &["modes", "--csv", "OUT"],
+        &["segment[0].colour", "case.toml:8:"],
+    );
+    row(
+        3,
+        Some("[[segment]]\nlength = 1.0\nEI = 1.0\nGJ = 1.0\nm = 1.0\nj = 1.0\n"),
+        &["check"],
+        &["elements"],
+    );
+    row(
+        4,
+        Some(&GOOD.replace("length = 1.0", "length = \"long\"")),
+        &["check"],
+        &["segment[0].length", "case.toml:2:"],
+    );
+    for (from, to, field) in [
+        ("EI = 100.0", "EI = nan", "segment[0].EI"),
+        ("GJ = 50.0", "GJ = 0.0", "segment[0].GJ"),
+        ("m = 1.0", "m = inf", "segment[0].m"),
+        ("length = 1.0", "length = -1.0", "segment[0].length"),
+    ] {
+        row(
+            5,
+            Some(&GOOD.replace(from, to)),
+            &["modes", "--csv", "OUT"],
+            &[field],
+        );
+    }
+    row(
+        6,
+        Some(&GOOD.replace("elements = 4", "elements = 0")),
+        &["check"],
+        &["segment[0].elements"],
+    );
+    row(
+        7,
+        None,
+        &["frf", "--input", "9.v", "--csv", "OUT"],
+        &["node 9 does not exist", "1..=5"],
+    );
+    row(
+        7,
+        Some(&format!("{GOOD}[[point_mass]]\nnode = 99\nmass = 1.0\n")),
+        &["check"],
+        &["point_mass[0].node"],
+    );
+    row(
+        8,
+        None,
+        &["frf", "--input", "5.x", "--csv", "OUT"],
+        &["unknown DoF", "v, theta, phi"],
+    );
+    row(
+        8,
+        None,
+        &["frf", "--output", "5.v.jerk", "--csv", "OUT"],
+        &["unknown quantity"],
+    );
+    row(
+        9,
+        None,
+        &["modes", "--count", "13", "--csv", "OUT"],
+        &["--count", "12 free DoFs"],
+    );
+    row(
+        10,
+        None,
+        &["frf", "--omega", "100:10:50", "--csv", "OUT"],
+        &["--omega", "empty or reversed"],
+    );
+    let goland = example("goland_wing.toml");
+    row(
+        10,
+        None,
+        &["flutter", &goland, "--speeds", "300:100:10", "--csv", "OUT"],
+        &["--speeds", "empty or reversed"],
+    );
+    for (name, text, want) in [
+        ("a", "0,0\n0.2,1\n0.1,0\n", "line 3"),
+        ("b", "t,v\n0,0\n0.1,abc\n", "non-numeric"),
+        ("c", "0,1\n", "at least 2 samples"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(format!("{name}.csv"));
+        std::fs::write(&p, text).unwrap();
+        row(
+            11,
+            None,
+            &[
+                "simulate",
+                "--input",
+                "5.v",
+                "--signal",
+                &format!("file:{}", p.display()),
+                "--csv",
+                "OUT",
+            ],
+            &[p.to_str().unwrap(), want],
+        );
+    }
+    row(
+        11,
+        None,
+        &[
+            "simulate",
+            "--input",
+            "5.v",
+            "--signal",
+            "file:DIR/missing.csv",
+            "--csv",
+            "OUT",
+        ],
+        &["missing.csv"],
+    );
+    row(
+        12,
+        None,
+        &["modes", "--csv", "/nonexistent/dir/x.csv"],
+        &["/nonexistent/dir"],
+    );
+    // Row 13: the output exists (and is kept).
+    let dir = tempfile::tempdir().unwrap();
+    let existing = dir.path().join("m.csv");
+    std::fs::write(&existing, "keep").unwrap();
+    let o = run(&["modes", "--csv", existing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("already exists") && stderr(&o).contains("--force"));
+    assert_eq!(std::fs::read_to_string(&existing).unwrap(), "keep");
+    row(
+        14,
+        Some(&format!("{GOOD}cg_offset = 0.5\n")),
+        &["modes", "--csv", "OUT"],
+        &["segment[0].j", "m·e²"],
+    );
+    row(
+        14,
+        Some(&format!(
+            "{GOOD}[[point_mass]]\nnode = 'tip'\nmass = 1.0\ninertia = 0.001\noffset = 0.2\n"
+        )),
+        &["modes", "--csv", "OUT"],
+        &["point_mass[0].inertia"],
+    );
+    row(
+        15,
+        Some(&format!("{GOOD}[damping]\nkind = 'structural'\ng = 0.02\n")),
+        &[
+            "simulate",
+            "--input",
+            "tip.v",
+            "--signal",
+            "step:1",
+            "--duration",
+            "0.1",
+            "--csv",
+            "OUT",
+        ],
+        &["damping.kind"],
+    );
+    let gtext = std::fs::read_to_string(&goland).unwrap();
+    for (from, to, field) in [
+        (
+            "elastic_axis = 0.33",
+            "elastic_axis = 1.2",
+            "segment[0].elastic_axis",
+        ),
+        (
+            "cg_offset = 0.18288",
+            "cg_offset = 1.5",
+            "segment[0].cg_offset",
+        ),
+        ("chord = 1.8288 ", "chord = -1.0 ", "segment[0].chord"),
+        ("density = 1.225", "density = -1.0", "aero.density"),
+    ] {
+        row(
+            16,
+            Some(&gtext.replace(from, to)),
+            &["flutter", "--csv", "OUT"],
+            &[field],
+        );
+    }
+    for (from, to, field) in [
+        ("end = 6.096           # m", "end = 7.0", "flap[0].end"),
+        ("hinge = 0.8 ", "hinge = 1.2 ", "flap[0].hinge"),
+        ("omega = 150.0 ", "omega = 0.0 ", "actuator.omega"),
+    ] {
+        row(
+            17,
+            Some(&gtext.replace(from, to)),
+            &["ase", "--speed", "100", "--out", "DIR/p.json"],
+            &[field],
+        );
+    }
+    row(
+        17,
+        None,
+        &["ase", &goland, "--speed", "0", "--out", "DIR/p.json"],
+        &["--speed"],
+    );
+    row(
+        18,
+        None,
+        &["modes", "--no-such-flag"],
+        &["USAGE", "--no-such-flag"],
+    );
+}
