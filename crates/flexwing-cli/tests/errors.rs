@@ -256,3 +256,46 @@ fn every_row_of_the_bad_input_table() {
         &["USAGE", "--no-such-flag"],
     );
 }
+
+/// A run killed midway leaves nothing: outputs are computed first and written last, to a
+/// temporary name renamed into place, so a kill during the analysis leaves the directory empty.
+#[cfg(unix)]
+#[test]
+fn a_killed_run_leaves_no_partial_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("long.csv");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_flexwing"))
+        .args([
+            "simulate",
+            "--input",
+            "5.v",
+            "--signal",
+            "sine:10",
+            "--duration",
+            "2000",
+            "--dt",
+            "1e-4",
+            "--csv",
+            csv.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run should still be busy"
+    );
+    // SAFETY: sending SIGTERM to our own child process.
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGTERM);
+    }
+    let status = child.wait().unwrap();
+    assert!(!status.success());
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
