@@ -164,3 +164,30 @@ pub fn plant_for(
     )?;
     Ok((model, ss, m))
 }
+
+/// A progress bar on stderr for `len` units of work: drawn only when stderr is a terminal (the
+/// indicatif default) and never with --quiet.
+pub fn progress(opts: &Options, len: u64, what: &str) -> indicatif::ProgressBar {
+    if opts.quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{bar:40}} {{percent}}% {what}, eta {{eta}}"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// A spinner on stderr for work without steps (a large dense eigen solve).
+pub fn spinner(opts: &Options, what: &str) -> indicatif::ProgressBar {
+    if opts.quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let s = indicatif::ProgressBar::new_spinner();
+    s.set_message(what.to_string());
+    s.enable_steady_tick(std::time::Duration::from_millis(120));
+    s
+}

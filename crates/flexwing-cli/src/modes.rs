@@ -35,7 +35,19 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let count = a
         .count
         .unwrap_or(if avail <= 60 { avail } else { 10.min(avail) });
-    let modes = opts.timed("modal analysis", || modal::solve(&s, Some(count)))?;
+    let spin = if s.len() > 2000 {
+        Some(crate::common::spinner(
+            opts,
+            &format!("eigen solve of {} DoFs", s.len()),
+        ))
+    } else {
+        None
+    };
+    let modes = opts.timed("modal analysis", || modal::solve(&s, Some(count)));
+    if let Some(sp) = spin {
+        sp.finish_and_clear();
+    }
+    let modes = modes?;
     if let Some(p) = &a.csv {
         modes.table().write_csv(p, opts.force)?;
     }

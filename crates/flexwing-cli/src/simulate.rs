@@ -207,7 +207,17 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 }
                 x0[..q0.len()].copy_from_slice(q0);
             }
-            time::simulate(&ss, a.dt, hold, &u, &x0)
+            // A bar for long runs, advanced every 4096 steps.
+            let bar = crate::common::progress(opts, steps as u64, "of the time steps");
+            let mut k = 0u64;
+            let y = time::simulate_observed(&ss, a.dt, hold, &u, &x0, || {
+                k += 1;
+                if k % 4096 == 0 {
+                    bar.inc(4096);
+                }
+            });
+            bar.finish_and_clear();
+            y
         }
     };
     let elapsed = started.elapsed();

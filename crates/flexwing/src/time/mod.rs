@@ -37,6 +37,18 @@ pub fn discretize(ss: &StateSpace, dt: f64, hold: Hold) -> StateSpace {
 /// `u[input][k]`; returns `y[output][k]`. Exact for piecewise-constant (ZOH) or piecewise-linear
 /// (FOH) inputs.
 pub fn simulate(ss: &StateSpace, dt: f64, hold: Hold, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>> {
+    simulate_observed(ss, dt, hold, u, x0, || {})
+}
+
+/// [`simulate`], calling `step` after every time step (a progress bar, say).
+pub fn simulate_observed(
+    ss: &StateSpace,
+    dt: f64,
+    hold: Hold,
+    u: &[Vec<f64>],
+    x0: &[f64],
+    mut step: impl FnMut(),
+) -> Vec<Vec<f64>> {
     let (sd, gamma2) = discretize_blocks(ss, dt, hold);
     let xi0: Vec<f64> = match &gamma2 {
         Some(g2) => (0..x0.len())
@@ -49,7 +61,7 @@ pub fn simulate(ss: &StateSpace, dt: f64, hold: Hold, u: &[Vec<f64>], x0: &[f64]
             .collect(),
         None => x0.to_vec(),
     };
-    run_discrete(&sd, u, &xi0)
+    run_discrete_with(&sd, u, &xi0, |_, _| step())
 }
 
 /// The discrete system and, for FOH, Γ₂.
