@@ -13,7 +13,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args, _opts: &Options) -> Result<(), Error> {
-    let model = flexwing::model::Model::load(&a.case)?;
+    let model = crate::common::load_model(Some(&a.case))?;
     let s = assemble(&model);
     let first = modal::solve(&s, Some(1))?;
     println!("{}: ok", a.case.display());

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use flexwing::Error;
 use flexwing::model::Model;
+use flexwing::model::overrides::Override;
 
 pub struct Options {
     pub force: bool,
@@ -24,11 +25,29 @@ impl Options {
     }
 }
 
-/// The case file, or the built-in paper wing when none is given.
+/// The global `--set PATH=VALUE` edits, parsed once in `main` before any subcommand runs.
+static OVERRIDES: std::sync::OnceLock<Vec<Override>> = std::sync::OnceLock::new();
+
+/// Records the `--set` edits every case load applies.
+pub fn set_overrides(specs: &[String]) -> Result<(), Error> {
+    let parsed = specs
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    OVERRIDES.get_or_init(|| parsed);
+    Ok(())
+}
+
+pub fn overrides() -> &'static [Override] {
+    OVERRIDES.get().map_or(&[], Vec::as_slice)
+}
+
+/// The case file, or the built-in paper wing when none is given, with the `--set` edits.
 pub fn load_model(case: Option<&Path>) -> Result<Model, Error> {
-    match case {
-        Some(p) => Model::load(p),
-        None => Ok(Model::paper_wing()),
+    match (case, overrides()) {
+        (Some(p), []) => Model::load(p),
+        (None, []) => Ok(Model::paper_wing()),
+        (case, sets) => flexwing::model::overrides::load_with(case, sets),
     }
 }
 

@@ -7,6 +7,7 @@ mod check;
 mod common;
 mod flutter;
 mod frf;
+mod matrices;
 mod modes;
 mod report;
 mod simulate;
@@ -26,6 +27,10 @@ struct Cli {
     /// No progress bars.
     #[arg(long, global = true)]
     quiet: bool,
+    /// Edit a numeric case-file value before the analysis, e.g. --set segment.1.elements=1000
+    /// (lists numbered from 1). Repeatable.
+    #[arg(long = "set", global = true, value_name = "PATH=VALUE")]
+    set: Vec<String>,
     #[command(subcommand)]
     command: Command,
 }
@@ -60,6 +65,10 @@ enum Command {
     ///
     /// Example: flexwing ase examples/goland_wing.toml --speed 123 --out plant.mat
     Ase(ase::Args),
+    /// The assembled sparse mass and stiffness matrices as .npz (scipy.sparse CSC arrays).
+    ///
+    /// Example: flexwing matrices --set segment.1.elements=100000 --out wing.npz
+    Matrices(matrices::Args),
     /// Self-contained HTML report (case, modes, Bode, chirp response, flutter) with SVG/PNG/CSV.
     ///
     /// Example: flexwing report examples/goland_wing.toml --out goland_report
@@ -91,7 +100,7 @@ fn main() {
         verbose: cli.verbose,
         quiet: cli.quiet,
     };
-    let result = match cli.command {
+    let result = common::set_overrides(&cli.set).and_then(|()| match cli.command {
         Command::Modes(a) => modes::run(a, &opts),
         Command::Check(a) => check::run(a, &opts),
         Command::Statespace(a) => statespace::run(a, &opts),
@@ -100,6 +109,7 @@ fn main() {
         Command::Flutter(a) => flutter::run(a, &opts),
         Command::Ase(a) => ase::run(a, &opts),
         Command::Report(a) => report::run(a, &opts),
+        Command::Matrices(a) => matrices::run(a, &opts),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(
@@ -110,9 +120,25 @@ fn main() {
             );
             Ok(())
         }
-    };
+    });
+    if opts.verbose {
+        eprintln!("timing: peak resident memory: {:.1} MiB", peak_rss_mib());
+    }
     if let Err(e) = result {
         eprintln!("error: {e}");
         std::process::exit(e.exit_code());
     }
+}
+
+/// Peak resident set size of this process (getrusage; Linux reports kilobytes).
+fn peak_rss_mib() -> f64 {
+    #[cfg(unix)]
+    {
+        // SAFETY: getrusage writes into the zeroed struct we own.
+        let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+        if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } == 0 {
+            return u.ru_maxrss as f64 / 1024.0;
+        }
+    }
+    f64::NAN
 }

@@ -22,6 +22,68 @@ pub struct Args {
     /// Plot the mode shapes (.svg or .png).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Eigensolver: dense (all modes), lanczos (lowest modes, sparse) or auto (dense up to 600
+    /// DoFs or when more than a quarter of the modes are wanted).
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    solver: SolverArg,
+    /// How Lanczos applies (K − σM)⁻¹: statics (exact cantilever flexibility, σ = 0), factor
+    /// (sparse Cholesky/LU of K − σM) or auto (statics when σ = 0).
+    #[arg(long, value_enum, default_value_t = InverseArg::Auto)]
+    inverse: InverseArg,
+    /// Lanczos shift as a frequency (Hz): the modes nearest above it converge first.
+    #[arg(long, value_name = "HZ", default_value_t = 0.0)]
+    shift_hz: f64,
+    /// Lanczos convergence: relative residual of each pair in the inverse problem.
+    #[arg(long, default_value_t = 1e-12)]
+    tol: f64,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SolverArg {
+    Auto,
+    Dense,
+    Lanczos,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum InverseArg {
+    Auto,
+    Statics,
+    Factor,
+}
+
+impl Args {
+    fn modal_options(&self) -> Result<modal::ModalOptions, Error> {
+        if !(self.tol > 0.0 && self.tol < 1.0) {
+            return Err(flexwing::InputError::new(
+                "--tol",
+                format!("must be in (0, 1), got {}", self.tol),
+            )
+            .into());
+        }
+        if !(self.shift_hz.is_finite() && self.shift_hz >= 0.0) {
+            return Err(flexwing::InputError::new(
+                "--shift-hz",
+                format!("must be ≥ 0 Hz, got {}", self.shift_hz),
+            )
+            .into());
+        }
+        Ok(modal::ModalOptions {
+            solver: match self.solver {
+                SolverArg::Auto => modal::Solver::Auto,
+                SolverArg::Dense => modal::Solver::Dense,
+                SolverArg::Lanczos => modal::Solver::Lanczos,
+            },
+            inverse: match self.inverse {
+                InverseArg::Auto => modal::InverseOperator::Auto,
+                InverseArg::Statics => modal::InverseOperator::Statics,
+                InverseArg::Factor => modal::InverseOperator::Factorization,
+            },
+            shift_rad2_s2: (2.0 * std::f64::consts::PI * self.shift_hz).powi(2),
+            tol: self.tol,
+            ncv: None,
+        })
+    }
 }
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
@@ -29,12 +91,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         plot::Format::from_path(p)?;
     }
     check_outputs(&[&a.csv, &a.plot], opts)?;
+    let modal_opts = a.modal_options()?;
     let model = load_model(a.case.as_deref())?;
-    let s = assemble(&model);
+    let s = opts.timed("assembly", || assemble(&model));
     let avail = modal::available(&s);
     let count = a
         .count
         .unwrap_or(if avail <= 60 { avail } else { 10.min(avail) });
+    let path = modal_opts.path(&s, count.min(avail));
     let spin = if s.len() > 2000 {
         Some(crate::common::spinner(
             opts,
@@ -43,11 +107,19 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     } else {
         None
     };
-    let modes = opts.timed("modal analysis", || modal::solve(&s, Some(count)));
+    let start = std::time::Instant::now();
+    let modes = opts.timed("modal analysis", || {
+        modal::solve_with(&s, Some(count), &modal_opts)
+    });
+    let seconds = start.elapsed().as_secs_f64();
     if let Some(sp) = spin {
         sp.finish_and_clear();
     }
     let modes = modes?;
+    let warning = modal::accuracy::roundoff_warning(&s, &modes);
+    if let Some(w) = &warning {
+        eprintln!("warning: {w}");
+    }
     if let Some(p) = &a.csv {
         modes.table().write_csv(p, opts.force)?;
     }
@@ -67,10 +139,23 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                     "bending_fraction": modes.bending_fraction[i],
                     "torsion_fraction": modes.torsion_fraction[i],
                     "residual": modes.residuals[i],
+                    "inverse_residual": finite_or_null(modes.inverse_residuals[i]),
+                    "error_estimate": {
+                        "discretization": modes.accuracy[i].discretization,
+                        "roundoff": modes.accuracy[i].roundoff,
+                    },
                 })
             })
             .collect();
-        print_json(&json!({ "title": model.title, "dof_count": avail, "modes": list }));
+        print_json(&json!({
+            "title": model.title,
+            "dof_count": avail,
+            "element_count": model.elements.len(),
+            "solver": path.describe(),
+            "solve_seconds": seconds,
+            "warning": warning,
+            "modes": list,
+        }));
     } else {
         println!(
             "{} — {} DoFs, {} nodes, span {} m",
@@ -80,12 +165,25 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             model.span_m()
         );
         println!(
-            "{:>5}  {:<5} {:<8} {:>12} {:>10} {:>8} {:>8} {:>9}",
-            "mode", "name", "label", "omega_rad_s", "f_hz", "bending", "torsion", "residual"
+            "{} modes by {} in {seconds:.3} s",
+            modes.len(),
+            path.describe()
+        );
+        println!(
+            "{:>5}  {:<5} {:<8} {:>12} {:>10} {:>8} {:>8} {:>9} {:>9}",
+            "mode",
+            "name",
+            "label",
+            "omega_rad_s",
+            "f_hz",
+            "bending",
+            "torsion",
+            "residual",
+            "err_est"
         );
         for i in 0..modes.len() {
             println!(
-                "{:>5}  {:<5} {:<8} {:>12.4} {:>10.4} {:>8.3} {:>8.3} {:>9.1e}",
+                "{:>5}  {:<5} {:<8} {:>12.4} {:>10.4} {:>8.3} {:>8.3} {:>9.1e} {:>9.1e}",
                 i + 1,
                 modes.names[i],
                 modes.labels[i].as_str(),
@@ -93,9 +191,18 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 f[i],
                 modes.bending_fraction[i],
                 modes.torsion_fraction[i],
-                modes.residuals[i]
+                modes.residuals[i],
+                modes.accuracy[i].total()
             );
         }
     }
     Ok(())
+}
+
+fn finite_or_null(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        serde_json::Value::Null
+    }
 }

@@ -3,15 +3,23 @@
 //! Global DoFs are stored node by node, `[v, θ, φ]` per node from root to tip (the paper's
 //! vector X of eq. 17), which keeps the bandwidth at 5 (6-DoF elements overlapping by 3).
 
+pub mod band;
 pub mod channels;
 pub mod damping;
+pub mod flexibility;
 
+pub use band::SymBand;
 pub use channels::{InputChannel, OutputChannel, Quantity};
 pub use damping::{DampingMatrix, damping_matrix};
+pub use flexibility::Flexibility;
 
+use std::sync::OnceLock;
+
+use faer::sparse::SparseColMat;
 use faer::{Mat, MatRef};
 
 use crate::element;
+use crate::error::InputError;
 use crate::model::{Model, Support};
 
 /// Nodal DoFs in storage order: deflection, slope, twist.
@@ -114,20 +122,50 @@ impl DofMap {
 
 /// The assembled structure: M and K over the equations of `dofs`.
 ///
-/// Stored dense for now; callers use the accessors so a banded/sparse store can replace it.
+/// Stored in symmetric band form ([`SymBand`], half-bandwidth 5 for the node-by-node ordering),
+/// with compressed-column and dense copies made on request (factorizations, exports, the dense
+/// analyses of small models). The exact cantilever flexibility K⁻¹ ([`Flexibility`]) travels with
+/// it.
 #[derive(Debug, Clone)]
 pub struct Structure {
     pub dofs: DofMap,
-    m: Mat<f64>,
-    k: Mat<f64>,
+    m: SymBand,
+    k: SymBand,
+    flexibility: Flexibility,
+    /// The mesh as runs of equal elements, root to tip (for error estimates).
+    pub runs: Vec<MeshRun>,
+    dense: OnceLock<(Mat<f64>, Mat<f64>)>,
 }
 
+/// Largest model (equations) the dense analyses accept: 20 000 DoFs is 3.2 GB per dense matrix.
+pub const DENSE_MAX_DOFS: usize = 20_000;
+
 impl Structure {
+    /// Dense M; built on first use. Callers on large models use [`Structure::mass_band`].
     pub fn mass(&self) -> MatRef<'_, f64> {
-        self.m.as_ref()
+        self.dense().0.as_ref()
     }
+    /// Dense K; built on first use.
     pub fn stiffness(&self) -> MatRef<'_, f64> {
-        self.k.as_ref()
+        self.dense().1.as_ref()
+    }
+    pub fn mass_band(&self) -> &SymBand {
+        &self.m
+    }
+    pub fn stiffness_band(&self) -> &SymBand {
+        &self.k
+    }
+    /// M in compressed columns (both triangles), built on each call.
+    pub fn mass_sparse(&self) -> SparseColMat<usize, f64> {
+        self.m.to_csc()
+    }
+    /// K in compressed columns (both triangles), built on each call.
+    pub fn stiffness_sparse(&self) -> SparseColMat<usize, f64> {
+        self.k.to_csc()
+    }
+    /// K⁻¹ by statics, exact for this structure (see [`Flexibility`]).
+    pub fn flexibility(&self) -> &Flexibility {
+        &self.flexibility
     }
     pub fn len(&self) -> usize {
         self.dofs.len()
@@ -135,14 +173,45 @@ impl Structure {
     pub fn is_empty(&self) -> bool {
         self.dofs.is_empty()
     }
+    /// An input error when the model is too large for an analysis that needs dense matrices.
+    pub fn check_dense(&self, analysis: &str) -> Result<(), InputError> {
+        if self.len() > DENSE_MAX_DOFS {
+            return Err(InputError::new(
+                "elements",
+                format!(
+                    "{analysis} needs dense {n}×{n} matrices ({gb:.1} GB each); the limit is {DENSE_MAX_DOFS} DoFs",
+                    n = self.len(),
+                    gb = (self.len() as f64).powi(2) * 8e-9
+                ),
+            )
+            .hint("use modal superposition (--modes N) or a coarser mesh"));
+        }
+        Ok(())
+    }
+    fn dense(&self) -> &(Mat<f64>, Mat<f64>) {
+        self.dense
+            .get_or_init(|| (self.m.to_dense(), self.k.to_dense()))
+    }
+}
+
+/// Consecutive elements with the same length and properties.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshRun {
+    pub elements: usize,
+    pub element_length_m: f64,
+    pub ei: f64,
+    pub gj: f64,
+    /// Mass per length (kg/m) and polar inertia per length about the elastic axis (kg·m).
+    pub m: f64,
+    pub j: f64,
 }
 
 /// Assembles M and K of a model (paper Fig. 5), adds point masses and applies the support.
 pub fn assemble(model: &Model) -> Structure {
     let dofs = DofMap::new(model.node_count(), model.support);
     let n = dofs.len();
-    let mut m = Mat::<f64>::zeros(n, n);
-    let mut k = Mat::<f64>::zeros(n, n);
+    let mut kb = SymBand::zeros(n, 5);
+    let mut mb = SymBand::zeros(n, 5);
     for (e, el) in model.elements.iter().enumerate() {
         let p = el.props;
         let ke = element::stiffness(el.length_m, p.ei, p.gj);
@@ -152,35 +221,69 @@ pub fn assemble(model: &Model) -> Structure {
             let Some(gr) = *gr else { continue };
             for (c, gc) in eqs.iter().enumerate() {
                 let Some(gc) = *gc else { continue };
-                k[(gr, gc)] += ke[r][c];
-                m[(gr, gc)] += me[r][c];
+                if gr >= gc {
+                    kb.add(gr, gc, ke[r][c]);
+                    mb.add(gr, gc, me[r][c]);
+                }
             }
         }
     }
     for pm in &model.point_masses {
         let (v, phi) = (dofs.eq(pm.node, Dof::V), dofs.eq(pm.node, Dof::Phi));
         if let Some(v) = v {
-            m[(v, v)] += pm.mass_kg;
+            mb.add(v, v, pm.mass_kg);
         }
         if let Some(p) = phi {
-            m[(p, p)] += pm.inertia_kg_m2;
+            mb.add(p, p, pm.inertia_kg_m2);
         }
         if let (Some(v), Some(p)) = (v, phi) {
-            m[(v, p)] -= pm.mass_kg * pm.offset_m;
-            m[(p, v)] -= pm.mass_kg * pm.offset_m;
+            mb.add(v, p, -pm.mass_kg * pm.offset_m);
         }
     }
+    let mut root_spring = None;
     if let Support::Penalty {
         stiffness_factor,
         mass_factor,
     } = model.support
     {
-        let kmax = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max);
-        let mmax = (0..n).map(|i| m[(i, i)]).fold(0.0, f64::max);
+        let kmax = kb.diagonal().into_iter().fold(0.0, f64::max);
+        let mmax = mb.diagonal().into_iter().fold(0.0, f64::max);
         for &i in dofs.penalized() {
-            k[(i, i)] += stiffness_factor * kmax;
-            m[(i, i)] += mass_factor * mmax;
+            kb.add(i, i, stiffness_factor * kmax);
+            mb.add(i, i, mass_factor * mmax);
+        }
+        root_spring = Some(stiffness_factor * kmax);
+    }
+    let flexibility = Flexibility::new(model, &dofs, root_spring);
+    let mut runs: Vec<MeshRun> = Vec::new();
+    for el in &model.elements {
+        let p = el.props;
+        let run = MeshRun {
+            elements: 1,
+            element_length_m: el.length_m,
+            ei: p.ei,
+            gj: p.gj,
+            m: p.m,
+            j: p.j,
+        };
+        match runs.last_mut() {
+            Some(last)
+                if MeshRun {
+                    elements: 1,
+                    ..*last
+                } == run =>
+            {
+                last.elements += 1
+            }
+            _ => runs.push(run),
         }
     }
-    Structure { dofs, m, k }
+    Structure {
+        dofs,
+        m: mb,
+        k: kb,
+        flexibility,
+        runs,
+        dense: OnceLock::new(),
+    }
 }

@@ -179,3 +179,48 @@ pub fn write_state_space(ss: &StateSpace, path: &Path, force: bool) -> Result<()
         ExportFormat::Mat => write_mat(ss, tmp),
     })
 }
+
+/// Writes the assembled M and K (and a viscous C when given) of a structure as `.npz`, in
+/// compressed-column form, atomically: `M_data`, `M_indices`, `M_indptr` (and `K_…`, `C_…`),
+/// `shape` (int64 [n, n]) and `dofs` (`NODE.DOF` labels, `<U64`). In Python:
+/// `scipy.sparse.csc_matrix((f["K_data"], f["K_indices"], f["K_indptr"]), shape=f["shape"])`.
+pub fn write_matrices_npz(
+    s: &crate::assembly::Structure,
+    damping: Option<&faer::sparse::SparseColMat<usize, f64>>,
+    path: &Path,
+    force: bool,
+) -> Result<(), Error> {
+    if ExportFormat::from_path(path)? != ExportFormat::Npz {
+        return Err(InputError::new(
+            "--out",
+            format!("'{}': sparse matrices are written as .npz", path.display()),
+        )
+        .into());
+    }
+    let labels: Vec<String> = (0..s.len()).map(|i| s.dofs.label(i)).collect();
+    write_atomic_with(path, force, |tmp| {
+        let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
+        let mut npz = NpzWriter::new_compressed(file);
+        let e = |x: ndarray_npy::WriteNpzError| x.to_string();
+        let mut mats = vec![("M", s.mass_sparse()), ("K", s.stiffness_sparse())];
+        if let Some(c) = damping {
+            mats.push(("C", c.clone()));
+        }
+        for (name, a) in &mats {
+            let (sym, val) = a.parts();
+            let idx = |v: &[usize]| Array1::from_iter(v.iter().map(|&i| i as i64));
+            npz.add_array(format!("{name}_data"), &Array1::from(val.to_vec()))
+                .map_err(e)?;
+            npz.add_array(format!("{name}_indices"), &idx(sym.row_idx()))
+                .map_err(e)?;
+            npz.add_array(format!("{name}_indptr"), &idx(sym.col_ptr()))
+                .map_err(e)?;
+        }
+        let n = s.len() as i64;
+        npz.add_array("shape", &Array1::from(vec![n, n]))
+            .map_err(e)?;
+        npz.add_array("dofs", &npy_labels(&labels)?).map_err(e)?;
+        npz.finish().map_err(e)?;
+        Ok(())
+    })
+}

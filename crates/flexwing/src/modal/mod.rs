@@ -1,9 +1,12 @@
 //! Modal analysis: K φ = ω² M φ (paper eq. 25).
 //!
-//! The dense path reduces the pencil by the Cholesky factor of K (K = L Lᵀ,
-//! C = L⁻¹ M L⁻ᵀ, C y = μ y with μ = 1/ω², φ = L⁻ᵀ y), which keeps the lowest modes accurate
-//! where a reduction by M would lose digits (DEPENDENCIES.md, gotcha 1). Each ω² is then reported
-//! as the Rayleigh quotient φᵀKφ / φᵀMφ with the original matrices.
+//! Two paths, chosen by [`ModalOptions::path`]:
+//! - dense (small models, or many modes): the standard problem Lᵀ F L y = μ y with M = L Lᵀ and
+//!   the exact flexibility F = K⁻¹ computed by statics, μ = 1/ω² (all modes);
+//! - sparse ([`sparse`], [`lanczos`]): shift-invert Lanczos for the lowest modes, O(N) per step.
+//!
+//! Both avoid factoring the assembled K, whose round-off grows like cond(K) ~ N⁴ (see
+//! [`accuracy`]), and both report for each mode the better of the two Rayleigh quotients.
 //!
 //! Conventions of a [`Modes`] value:
 //! - ascending ω (rad/s);
@@ -11,6 +14,12 @@
 //! - sign rule: the component of largest kinetic-energy weight, |√Mᵢᵢ φᵢ|, is positive;
 //! - with the paper's penalty clamp, the artificial modes that live on the penalized root DoFs
 //!   (more than half their kinetic energy there) are removed and never reported.
+
+pub mod accuracy;
+pub mod lanczos;
+mod sparse;
+
+pub use sparse::{InverseOperator, ModalOptions, Solver, SolverPath};
 
 use faer::{Mat, MatRef, Side};
 
@@ -52,8 +61,15 @@ pub struct Modes {
     pub labels: Vec<ModeLabel>,
     /// Names by dominant family in order of frequency: `1B`, `1T`, `2B`, …
     pub names: Vec<String>,
-    /// ‖Kφ − ω²Mφ‖₂ / (‖K‖∞ ‖φ‖₂) for each mode.
+    /// ‖Kφ − ω²Mφ‖₂ / (‖K‖∞ ‖φ‖₂) for each mode: a backward error, ~ε at any mesh size.
     pub residuals: Vec<f64>,
+    /// Lanczos path: ‖K⁻¹Mφ − φ/ω²‖_M ω² (the residual of the inverse problem the solver
+    /// works on); NaN on the dense path.
+    pub inverse_residuals: Vec<f64>,
+    /// Which solver produced these modes.
+    pub solver: SolverPath,
+    /// Error estimates, one per mode (see [`accuracy`]).
+    pub accuracy: Vec<accuracy::Accuracy>,
 }
 
 impl Modes {
@@ -79,9 +95,17 @@ pub fn available(s: &Structure) -> usize {
     s.len() - s.dofs.penalized().len()
 }
 
-/// The lowest `count` modes (all of them with `None`).
+/// The lowest `count` modes (all of them with `None`), by the solver [`Solver::Auto`] picks.
 pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
-    let n = s.len();
+    solve_with(s, count, &ModalOptions::default())
+}
+
+/// The lowest `count` modes with explicit solver settings.
+pub fn solve_with(
+    s: &Structure,
+    count: Option<usize>,
+    opts: &ModalOptions,
+) -> Result<Modes, Error> {
     let avail = available(s);
     let count = count.unwrap_or(avail);
     if count == 0 || count > avail {
@@ -92,21 +116,40 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
         .hint(format!("ask for 1..={avail} modes or refine the mesh"))
         .into());
     }
-    let (k, m) = (s.stiffness(), s.mass());
-    let llt = k.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
-        matrix: "stiffness",
-        free_dofs: n,
-    })?;
-    m.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
+    let path = opts.path(s, count);
+    let (omega2, phi, inverse_residuals) = match path {
+        SolverPath::Dense => {
+            s.check_dense("the dense eigensolver")?;
+            let (w, p) = dense_pairs(s, count)?;
+            let r = vec![f64::NAN; w.len()];
+            (w, p, r)
+        }
+        SolverPath::Lanczos(inverse) => sparse::pairs(s, count, opts, inverse)?,
+    };
+    let mut modes = finish(s, omega2, phi, inverse_residuals);
+    modes.solver = path;
+    modes.accuracy = accuracy::estimate(s, &modes);
+    Ok(modes)
+}
+
+/// The dense path: (ω², shapes) of the lowest `count` wing modes.
+///
+/// With M = L Lᵀ (Cholesky) and the exact flexibility F = K⁻¹ ([`crate::assembly::Flexibility`]),
+/// K φ = ω² M φ becomes the standard problem C y = μ y, C = Lᵀ F L, μ = 1/ω², φ = L⁻ᵀ y. The
+/// lowest modes are the largest μ and come out to ~ε relative at any mesh size — neither
+/// reduction by M of K (which loses ε·cond(K) on ω₁, DEPENDENCIES.md gotcha 1) nor the Cholesky of
+/// K (backward error ε‖K‖, gotcha 5) is involved.
+fn dense_pairs(s: &Structure, count: usize) -> Result<(Vec<f64>, Mat<f64>), Error> {
+    let n = s.len();
+    let m = s.mass();
+    let llt = m.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
         matrix: "mass",
         free_dofs: n,
     })?;
     let l = llt.L();
-    // C = L⁻¹ M L⁻ᵀ = L⁻¹ (L⁻¹ M)ᵀ, M symmetric.
-    let mut x = m.to_owned();
-    l.solve_lower_triangular_in_place(x.as_mut());
-    let mut c = x.transpose().to_owned();
-    l.solve_lower_triangular_in_place(c.as_mut());
+    let mut fl = l.to_owned();
+    s.flexibility().solve_in_place(fl.as_mut());
+    let c = l.transpose() * &fl;
     let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
     let evd = c
         .self_adjoint_eigen(Side::Lower)
@@ -122,7 +165,6 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
     }
     l.transpose().solve_upper_triangular_in_place(y.as_mut());
     let my = m * &y;
-    let ky = k * &y;
     let mut cols = Vec::with_capacity(count);
     for col in 0..ncand {
         if cols.len() == count {
@@ -134,53 +176,85 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
         if t_pen > 0.5 * t {
             continue; // an artificial mode of the penalty clamp
         }
-        let omega2 = (phi.transpose() * ky.col(col)) / t;
-        cols.push((omega2, col));
+        cols.push((1.0 / evd.S()[n - 1 - col], col));
     }
-    // The Rayleigh quotients may reorder nearly equal pairs.
     cols.sort_by(|a, b| a.0.total_cmp(&b.0));
     let kept = cols.len();
-    let mut phi = Mat::from_fn(n, kept, |i, j| y[(i, cols[j].1)]);
+    let phi = Mat::from_fn(n, kept, |i, j| y[(i, cols[j].1)]);
+    let omega2 = cols.iter().map(|c| c.0).collect();
+    Ok((omega2, phi))
+}
+
+/// Shared post-processing of both paths: mass orthonormalisation, sign rule, energy fractions,
+/// labels, names and residuals. `omega2` are the solver's eigenvalues (ascending).
+fn finish(
+    s: &Structure,
+    omega2: Vec<f64>,
+    mut phi: Mat<f64>,
+    inverse_residuals: Vec<f64>,
+) -> Modes {
+    let n = s.len();
+    let kept = phi.ncols();
+    let (msp, ksp) = (s.mass_band(), s.stiffness_band());
     // Mass orthonormalisation in frequency order (Cholesky–QR, equivalent to Gram–Schmidt in
-    // the M inner product): the K-reduction leaves high modes orthogonal only to ~ε·cond(K).
-    let g = phi.transpose() * m * &phi;
-    let g = Mat::from_fn(kept, kept, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
-    let lg = g.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
-        matrix: "modal mass",
-        free_dofs: kept,
-    })?;
-    let mut phit = phi.transpose().to_owned();
-    lg.L().solve_lower_triangular_in_place(phit.as_mut());
-    phi = phit.transpose().to_owned();
+    // the M inner product), where the solver left more than round-off (the dense reduction
+    // leaves high modes orthogonal only to ~ε·cond).
+    let mut mphi = msp.mul(phi.as_ref());
+    let g = phi.transpose() * &mphi;
+    let off = (0..kept)
+        .flat_map(|i| (0..kept).map(move |j| (i, j)))
+        .map(|(i, j)| (g[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs())
+        .fold(0.0, f64::max);
+    if off > 1e-13 {
+        let g = Mat::from_fn(kept, kept, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+        if let Ok(lg) = g.llt(Side::Lower) {
+            let mut phit = phi.transpose().to_owned();
+            lg.L().solve_lower_triangular_in_place(phit.as_mut());
+            phi = phit.transpose().to_owned();
+            mphi = msp.mul(phi.as_ref());
+        }
+    }
+    let mdiag = msp.diagonal();
     // Sign rule: the component of largest |√Mᵢᵢ φᵢ| is positive.
     for j in 0..kept {
         let pivot = (0..n)
             .max_by(|&a, &b| {
-                (phi[(a, j)].abs() * m[(a, a)].sqrt())
-                    .total_cmp(&(phi[(b, j)].abs() * m[(b, b)].sqrt()))
+                (phi[(a, j)].abs() * mdiag[a].sqrt())
+                    .total_cmp(&(phi[(b, j)].abs() * mdiag[b].sqrt()))
             })
             .unwrap_or(0);
         if phi[(pivot, j)] < 0.0 {
             phi.col_mut(j).iter_mut().for_each(|v| *v = -*v);
+            mphi.col_mut(j).iter_mut().for_each(|v| *v = -*v);
         }
     }
-    let mphi = m * &phi;
-    let kphi = k * &phi;
-    let knorm = (0..n)
-        .map(|i| (0..n).map(|j| k[(i, j)].abs()).sum::<f64>())
-        .fold(0.0, f64::max);
+    let knorm = ksp.abs_row_sums().into_iter().fold(0.0, f64::max);
+    let lmax = accuracy::lambda_max_bound(s);
     let is_t: Vec<bool> = (0..n).map(|i| s.dofs.dof_of(i).1 == Dof::Phi).collect();
-    // Family energies: φ_bᵀ M_bb φ_b and φ_tᵀ M_tt φ_t (the cross terms of an offset excluded).
-    let phi_b = Mat::from_fn(n, kept, |i, j| if is_t[i] { 0.0 } else { phi[(i, j)] });
-    let phi_t = Mat::from_fn(n, kept, |i, j| if is_t[i] { phi[(i, j)] } else { 0.0 });
-    let (mb, mt) = (m * &phi_b, m * &phi_t);
     let mut omega = Vec::with_capacity(kept);
     let (mut bf, mut tf, mut labels, mut residuals) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // One mode at a time, so a 10⁶-element model holds only Φ and MΦ in full.
     for j in 0..kept {
-        let omega2 = phi.col(j).transpose() * kphi.col(j);
-        let tb: f64 = phi_b.col(j).transpose() * mb.col(j);
-        let tt: f64 = phi_t.col(j).transpose() * mt.col(j);
+        let phi_j = phi.subcols(j, 1);
+        let kphi = ksp.mul(phi_j);
+        // Two Rayleigh quotients: with K (error ~ε·λ_max/ω², good for high modes) and with the
+        // inverse operator (error ~ε·ω²/ω₁², good for low modes: the solver's value). Each mode
+        // takes the one with the smaller round-off.
+        let rq_k: f64 = phi.col(j).transpose() * kphi.col(0);
+        let omega2_j = if rq_k * rq_k > omega2[0] * lmax {
+            rq_k
+        } else {
+            omega2[j]
+        };
+        // Family energies: φ_bᵀ M_bb φ_b and φ_tᵀ M_tt φ_t (the cross terms of an offset excluded).
+        let phi_b = Mat::from_fn(n, 1, |i, _| if is_t[i] { 0.0 } else { phi[(i, j)] });
+        let mb = msp.mul(phi_b.as_ref());
+        let tb: f64 = phi_b.col(0).transpose() * mb.col(0);
+        let tt: f64 = (0..n)
+            .filter(|&i| is_t[i])
+            .map(|i| phi[(i, j)] * (mphi[(i, j)] - mb[(i, 0)]))
+            .sum();
         let b = tb / (tb + tt);
         bf.push(b);
         tf.push(1.0 - b);
@@ -192,14 +266,14 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
             ModeLabel::Coupled
         });
         let r = (0..n)
-            .map(|i| (kphi[(i, j)] - omega2 * mphi[(i, j)]).powi(2))
+            .map(|i| (kphi[(i, 0)] - omega2_j * mphi[(i, j)]).powi(2))
             .sum::<f64>()
             .sqrt();
         residuals.push(r / (knorm * phi.col(j).norm_l2()));
-        omega.push(omega2.max(0.0).sqrt());
+        omega.push(omega2_j.max(0.0).sqrt());
     }
     let names = family_names(&bf);
-    Ok(Modes {
+    Modes {
         omega_rad_s: omega,
         shapes: phi,
         bending_fraction: bf,
@@ -207,7 +281,10 @@ pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
         labels,
         names,
         residuals,
-    })
+        inverse_residuals,
+        solver: SolverPath::Dense,
+        accuracy: Vec::new(),
+    }
 }
 
 /// Names by dominant family (more than half the kinetic energy), numbered in frequency order:

@@ -4,6 +4,7 @@
 //! library they are 0-based indices (node 0 = root).
 
 pub mod case;
+pub mod overrides;
 
 use std::path::Path;
 
