@@ -12,6 +12,7 @@ mod modes;
 mod report;
 mod simulate;
 mod statespace;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -73,6 +74,11 @@ enum Command {
     ///
     /// Example: flexwing report examples/goland_wing.toml --out goland_report
     Report(report::Args),
+    /// One analysis (modes or flutter) over a grid or sample of case-file values, in parallel,
+    /// appended to a resumable CSV; --shard I/N splits it across machines.
+    ///
+    /// Example: flexwing sweep examples/goland_wing.toml --set segment.1.EI=8e6:12e6:11 --analysis flutter --csv sweep.csv
+    Sweep(sweep::Args),
     /// Shell completions on stdout.
     ///
     /// Example: flexwing completions bash > /etc/bash_completion.d/flexwing
@@ -100,7 +106,13 @@ fn main() {
         verbose: cli.verbose,
         quiet: cli.quiet,
     };
-    let result = common::set_overrides(&cli.set).and_then(|()| match cli.command {
+    // A sweep reads --set as axes (PATH=A:B:N); every other command as single edits.
+    let sets = if matches!(cli.command, Command::Sweep(_)) {
+        &[][..]
+    } else {
+        &cli.set[..]
+    };
+    let result = common::set_overrides(sets).and_then(|()| match cli.command {
         Command::Modes(a) => modes::run(a, &opts),
         Command::Check(a) => check::run(a, &opts),
         Command::Statespace(a) => statespace::run(a, &opts),
@@ -110,6 +122,7 @@ fn main() {
         Command::Ase(a) => ase::run(a, &opts),
         Command::Report(a) => report::run(a, &opts),
         Command::Matrices(a) => matrices::run(a, &opts),
+        Command::Sweep(a) => sweep::run(a, &cli.set, &opts),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(

@@ -32,6 +32,7 @@ pub mod modal;
 pub mod model;
 pub mod plot;
 pub mod statespace;
+pub mod sweep;
 pub mod time;
 
 pub use error::{Error, InputError, Result};

@@ -8,4 +8,5 @@ pub mod table;
 pub use table::Table;
 
 pub mod export;
+pub mod journal;
 pub use export::write_state_space;

@@ -8,6 +8,7 @@ mod flutter;
 mod frf;
 mod goland;
 mod paper_table2;
+mod scale;
 mod solver;
 mod time;
 

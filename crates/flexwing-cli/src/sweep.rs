@@ -1,0 +1,191 @@
+//! `flexwing sweep`: one analysis at every point of a parameter design, in parallel, each result
+//! appended to a CSV as it completes (resumable), optionally one shard of a batch job.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use flexwing::io::journal::Journal;
+use flexwing::model::overrides::{self, Override};
+use flexwing::sweep::{Analysis, Axis, Design, Shard, points};
+use flexwing::{Error, InputError};
+
+use crate::common::Options;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Case file (TOML); the built-in paper wing when omitted.
+    case: Option<PathBuf>,
+    /// What to compute at each point.
+    #[arg(long, value_enum)]
+    analysis: AnalysisArg,
+    /// modes: frequencies reported per point.
+    #[arg(long, default_value_t = 6)]
+    count: usize,
+    /// flutter: structural modes in the p-k analysis.
+    #[arg(long, default_value_t = 10)]
+    modes: usize,
+    /// Design: the full grid of the --set axes, or --samples random / Latin-hypercube points
+    /// over each axis's [min, max].
+    #[arg(long, value_enum, default_value_t = SampleArg::Grid)]
+    sample: SampleArg,
+    /// Number of points of a random or Latin-hypercube design.
+    #[arg(long, default_value_t = 100)]
+    samples: usize,
+    /// Seed of a random or Latin-hypercube design (the same seed gives the same points).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Results, one row per point as it completes; an existing file of the same sweep is resumed
+    /// (--force starts afresh).
+    #[arg(long, value_name = "FILE")]
+    csv: PathBuf,
+    /// Run only shard I of N (I = 1..=N): points p with p mod N = I − 1.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum AnalysisArg {
+    Modes,
+    Flutter,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SampleArg {
+    Grid,
+    Random,
+    Lhs,
+}
+
+/// A result field made safe for the CSV (no separators inside).
+fn field(s: &str) -> String {
+    s.replace([',', '\n', '\r'], ";")
+}
+
+pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
+    if sets.is_empty() {
+        return Err(
+            InputError::new("--set", "a sweep needs at least one --set PATH=VALUES")
+                .hint("e.g. --set segment.1.EI=1e6:2e6:11")
+                .into(),
+        );
+    }
+    let axes = sets
+        .iter()
+        .map(|s| Axis::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()?
+        .unwrap_or(Shard::ALL);
+    if a.jobs == Some(0) {
+        return Err(InputError::new("--jobs", "must be at least 1").into());
+    }
+    let design = match a.sample {
+        SampleArg::Grid => Design::Grid,
+        SampleArg::Random => Design::Random {
+            count: a.samples,
+            seed: a.seed,
+        },
+        SampleArg::Lhs => Design::LatinHypercube {
+            count: a.samples,
+            seed: a.seed,
+        },
+    };
+    let analysis = match a.analysis {
+        AnalysisArg::Modes => Analysis::Modes { count: a.count },
+        AnalysisArg::Flutter => Analysis::Flutter { modes: a.modes },
+    };
+    let (table, text) = overrides::case_table(a.case.as_deref())?;
+    let pts = points(&axes, design);
+    let at = |p: &[f64]| -> Vec<Override> {
+        axes.iter()
+            .zip(p)
+            .map(|(ax, &v)| Override {
+                path: ax.path.clone(),
+                value: v,
+            })
+            .collect()
+    };
+    // Fail fast on a path that names no field or an analysis the case cannot run.
+    let first = pts
+        .first()
+        .ok_or_else(|| InputError::new("--samples", "the design has no points"))?;
+    let probe = overrides::model_from_table(&table, &text, a.case.as_deref(), &at(first))?;
+    analysis.evaluate(&probe)?;
+    let mut header = vec!["point".to_string()];
+    header.extend(axes.iter().map(|ax| ax.path.clone()));
+    header.extend(analysis.columns());
+    header.push("error".into());
+    let journal = Journal::open(&a.csv, &header, opts.force)?;
+    let todo: Vec<usize> = (0..pts.len())
+        .filter(|&p| shard.owns(p) && !journal.done.contains(&p.to_string()))
+        .collect();
+    let resumed = (0..pts.len()).filter(|&p| shard.owns(p)).count() - todo.len();
+    let journal = Mutex::new(journal);
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Error::NoConvergence {
+            what: format!("thread pool: {e}"),
+        })?;
+    let bar = crate::common::progress(opts, todo.len() as u64, "sweep points");
+    let failures = Mutex::new(0usize);
+    let start = std::time::Instant::now();
+    let result: Result<(), Error> = pool.install(|| {
+        use rayon::prelude::*;
+        todo.par_iter().try_for_each(|&p| {
+            let mut row = vec![p.to_string()];
+            row.extend(pts[p].iter().map(|v| v.to_string()));
+            let outcome =
+                overrides::model_from_table(&table, &text, a.case.as_deref(), &at(&pts[p]))
+                    .and_then(|m| analysis.evaluate(&m));
+            match outcome {
+                Ok(values) => {
+                    row.extend(values.iter().map(|v| field(v)));
+                    row.push(String::new());
+                }
+                Err(e) => {
+                    *failures.lock().expect("counter") += 1;
+                    row.extend(analysis.columns().iter().map(|_| String::new()));
+                    row.push(field(&e.to_string()));
+                }
+            }
+            journal.lock().expect("journal").append(&row)?;
+            bar.inc(1);
+            Ok(())
+        })
+    });
+    bar.finish_and_clear();
+    result?;
+    let failed = *failures.lock().expect("counter");
+    eprintln!(
+        "sweep: {} points computed{} in {:.2} s with {jobs} job(s){}{} → {}",
+        todo.len(),
+        if resumed > 0 {
+            format!(" ({resumed} already in the file)")
+        } else {
+            String::new()
+        },
+        start.elapsed().as_secs_f64(),
+        if shard == Shard::ALL {
+            String::new()
+        } else {
+            format!(", shard {}/{}", shard.index, shard.count)
+        },
+        if failed > 0 {
+            format!(", {failed} with an error (see the error column)")
+        } else {
+            String::new()
+        },
+        a.csv.display()
+    );
+    Ok(())
+}

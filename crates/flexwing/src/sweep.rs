@@ -1,0 +1,279 @@
+//! Parameter sweeps: many analyses of one case with numeric fields varied (`flexwing sweep`).
+//!
+//! A sweep is a list of axes `PATH=VALUES` over case-file fields ([`crate::model::overrides`]
+//! paths, lists numbered from 1) and a design: the full grid (last axis fastest), or `count`
+//! random or Latin-hypercube samples over each axis's [min, max] (log-uniform for `:log` axes)
+//! from a seed. Points are numbered from 0 in design order; a shard I/N (I = 1..=N) takes the
+//! points p with p mod N = I − 1, so shards are balanced and their results concatenate.
+//!
+//! VALUES: `V` (fixed), `A:B:N` (N values from A to B), `A:B:N:log` (geometric), `V1,V2,…`.
+
+use crate::aero::{AeroModel, FlutterProblem, Theory, divergence_speed};
+use crate::assembly::{DampingMatrix, assemble, damping_matrix};
+use crate::error::{Error, InputError};
+use crate::modal;
+use crate::model::Model;
+
+/// One swept field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub path: String,
+    pub values: Vec<f64>,
+    /// Sampled log-uniformly in the random and Latin-hypercube designs.
+    pub log: bool,
+}
+
+impl Axis {
+    /// Parses `PATH=VALUES` (see the module doc).
+    pub fn parse(spec: &str) -> Result<Axis, InputError> {
+        let err = |msg: String| {
+            InputError::new("--set", format!("'{spec}': {msg}")).hint(
+                "PATH=V, PATH=A:B:N, PATH=A:B:N:log or PATH=V1,V2,… (e.g. segment.1.EI=1e6:2e6:11)",
+            )
+        };
+        let (path, values) = spec
+            .split_once('=')
+            .ok_or_else(|| err("not PATH=VALUES".into()))?;
+        let num = |t: &str| -> Result<f64, InputError> {
+            let v: f64 = t
+                .trim()
+                .parse()
+                .map_err(|_| err(format!("'{}' is not a number", t.trim())))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(err(format!("'{t}' is not finite")))
+            }
+        };
+        let parts: Vec<&str> = values.split(':').collect();
+        let (values, log) = match parts.as_slice() {
+            [v] if v.contains(',') => {
+                (v.split(',').map(num).collect::<Result<Vec<_>, _>>()?, false)
+            }
+            [v] => (vec![num(v)?], false),
+            [a, b, n] | [a, b, n, _] => {
+                let log = match parts.get(3).map(|s| s.trim()) {
+                    None | Some("lin") => false,
+                    Some("log") => true,
+                    Some(o) => return Err(err(format!("'{o}' is neither lin nor log"))),
+                };
+                let (a, b) = (num(a)?, num(b)?);
+                let n: usize = n
+                    .trim()
+                    .parse()
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .ok_or_else(|| err(format!("'{}' is not a count ≥ 1", n.trim())))?;
+                if log && (a <= 0.0 || b <= 0.0) {
+                    return Err(err("a log axis needs positive bounds".into()));
+                }
+                let at = |t: f64| {
+                    if log {
+                        a * (b / a).powf(t)
+                    } else {
+                        a + (b - a) * t
+                    }
+                };
+                let vals = if n == 1 {
+                    vec![a]
+                } else {
+                    (0..n).map(|i| at(i as f64 / (n - 1) as f64)).collect()
+                };
+                (vals, log)
+            }
+            _ => return Err(err("expected V, A:B:N, A:B:N:log or a comma list".into())),
+        };
+        Ok(Axis {
+            path: path.trim().to_string(),
+            values,
+            log,
+        })
+    }
+    fn bounds(&self) -> (f64, f64) {
+        let lo = self.values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = self
+            .values
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    }
+}
+
+/// How the points are chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Design {
+    Grid,
+    Random { count: usize, seed: u64 },
+    LatinHypercube { count: usize, seed: u64 },
+}
+
+/// The points of a design: one value per axis, in design order.
+pub fn points(axes: &[Axis], design: Design) -> Vec<Vec<f64>> {
+    match design {
+        Design::Grid => {
+            let total: usize = axes.iter().map(|a| a.values.len()).product();
+            (0..total)
+                .map(|mut p| {
+                    let mut v = vec![0.0; axes.len()];
+                    for (k, a) in axes.iter().enumerate().rev() {
+                        v[k] = a.values[p % a.values.len()];
+                        p /= a.values.len();
+                    }
+                    v
+                })
+                .collect()
+        }
+        Design::Random { count, seed } | Design::LatinHypercube { count, seed } => {
+            let lhs = matches!(design, Design::LatinHypercube { .. });
+            let mut rng = fastrand::Rng::with_seed(seed);
+            // Per axis: a column of `count` unit samples (stratified for the hypercube).
+            let unit: Vec<Vec<f64>> = axes
+                .iter()
+                .map(|_| {
+                    if lhs {
+                        let mut strata: Vec<usize> = (0..count).collect();
+                        rng.shuffle(&mut strata);
+                        strata
+                            .into_iter()
+                            .map(|s| (s as f64 + rng.f64()) / count as f64)
+                            .collect()
+                    } else {
+                        (0..count).map(|_| rng.f64()).collect()
+                    }
+                })
+                .collect();
+            (0..count)
+                .map(|p| {
+                    axes.iter()
+                        .zip(&unit)
+                        .map(|(a, u)| {
+                            let (lo, hi) = a.bounds();
+                            if a.log {
+                                lo * (hi / lo).powf(u[p])
+                            } else {
+                                lo + (hi - lo) * u[p]
+                            }
+                        })
+                        .collect()
+                })
+                .collect()
+        }
+    }
+}
+
+/// `I/N` (I = 1..=N): this process's share of the points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+    pub fn parse(spec: &str) -> Result<Shard, InputError> {
+        let err = |msg: String| {
+            InputError::new("--shard", format!("'{spec}': {msg}")).hint(
+                "I/N with 1 ≤ I ≤ N, e.g. --shard 2/8 (a 0-based array index: $((INDEX+1))/N)",
+            )
+        };
+        let (i, n) = spec.split_once('/').ok_or_else(|| err("not I/N".into()))?;
+        let (i, n): (usize, usize) = match (i.trim().parse(), n.trim().parse()) {
+            (Ok(i), Ok(n)) => (i, n),
+            _ => return Err(err("I and N must be whole numbers".into())),
+        };
+        if n == 0 || i == 0 || i > n {
+            return Err(err(format!(
+                "shard {i} of {n} is out of range: shards are numbered 1..={n}"
+            )));
+        }
+        Ok(Shard { index: i, count: n })
+    }
+    pub fn owns(&self, point: usize) -> bool {
+        point % self.count == self.index - 1
+    }
+}
+
+/// What is computed at every point.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Analysis {
+    /// The lowest `count` natural frequencies.
+    Modes { count: usize },
+    /// p-k flutter (Theodorsen strip theory) over the case's speed range at its density, on the
+    /// lowest `modes` modes, and the divergence speed.
+    Flutter { modes: usize },
+}
+
+impl Analysis {
+    /// Result columns, units in the names.
+    pub fn columns(&self) -> Vec<String> {
+        match self {
+            Analysis::Modes { count } => (1..=*count).map(|i| format!("f{i}_hz")).collect(),
+            Analysis::Flutter { .. } => [
+                "flutter_speed_m_s",
+                "flutter_omega_rad_s",
+                "flutter_branch",
+                "divergence_speed_m_s",
+            ]
+            .map(String::from)
+            .to_vec(),
+        }
+    }
+
+    /// The result columns at one model; empty strings where there is nothing (no flutter
+    /// in the speed range).
+    pub fn evaluate(&self, model: &Model) -> Result<Vec<String>, Error> {
+        let s = assemble(model);
+        match self {
+            Analysis::Modes { count } => {
+                let m = modal::solve(&s, Some(*count))?;
+                Ok(m.f_hz().iter().map(|f| f.to_string()).collect())
+            }
+            Analysis::Flutter { modes } => {
+                let flight = model.flight.ok_or_else(|| {
+                    InputError::new(
+                        "aero",
+                        "a flutter sweep needs an [aero] table (density or altitude, speed range)",
+                    )
+                })?;
+                let n = (*modes).min(modal::available(&s));
+                let m = modal::solve(&s, Some(n))?;
+                let aero =
+                    AeroModel::new(model, &s, m.shapes(), Theory::Unsteady).ok_or_else(|| {
+                        InputError::new("segment.chord", "the case has no aerodynamic data")
+                    })?;
+                let (damping, g) = match damping_matrix(&s, &model.damping)? {
+                    DampingMatrix::Viscous(c) => (m.shapes().transpose() * &c * m.shapes(), 0.0),
+                    DampingMatrix::Hysteretic { g } => (faer::Mat::zeros(n, n), g),
+                };
+                let problem = FlutterProblem {
+                    aero: &aero,
+                    modes: &m,
+                    damping,
+                    g,
+                    rho: flight.density_kg_m3,
+                };
+                let count = flight.speed_count.max(2);
+                let speeds: Vec<f64> = (0..count)
+                    .map(|i| {
+                        flight.speed_min_m_s
+                            + (flight.speed_max_m_s - flight.speed_min_m_s) * i as f64
+                                / (count - 1) as f64
+                    })
+                    .collect();
+                let (_, points) = problem.pk(&speeds, 1e-3)?;
+                let identity = faer::Mat::<f64>::identity(s.len(), s.len());
+                let phys = AeroModel::new(model, &s, identity.as_ref(), Theory::Steady)
+                    .expect("checked above: aerodynamic segments");
+                let div = divergence_speed(&phys, &s.stiffness().to_owned(), flight.density_kg_m3)?;
+                let first = points.first();
+                Ok(vec![
+                    first.map_or(String::new(), |p| p.speed_m_s.to_string()),
+                    first.map_or(String::new(), |p| p.omega_rad_s.to_string()),
+                    first.map_or(String::new(), |p| p.label.clone()),
+                    div.map_or(String::new(), |d| d.to_string()),
+                ])
+            }
+        }
+    }
+}
