@@ -82,13 +82,74 @@ pub struct ChannelArgs {
     pub outputs: Vec<String>,
 }
 
+/// Models above this many DoFs are analysed by modal superposition (frequency response, time
+/// simulation, state space): their dense physical matrices would not fit or take too long.
+pub const DIRECT_MAX_DOFS: usize = 3000;
+
+/// Modes of an automatic modal superposition of a large model.
+pub const AUTO_SUPERPOSITION_MODES: usize = 20;
+
 /// A model with its assembled matrices, damping and named channels.
 pub struct Prepared {
     pub model: Model,
     pub structure: Structure,
-    pub damping: DampingMatrix,
+    /// The physical damping matrix; `None` for a large model (modal damping is used instead).
+    pub damping: Option<DampingMatrix>,
     pub inputs: Vec<InputChannel>,
     pub outputs: Vec<OutputChannel>,
+}
+
+impl Prepared {
+    /// The modes of a modal-superposition analysis: `--modes N` when given; for a model above
+    /// [`DIRECT_MAX_DOFS`] the lowest [`AUTO_SUPERPOSITION_MODES`] (said on stderr); else none
+    /// (the analysis runs in physical coordinates).
+    pub fn superposition_modes(&self, requested: Option<usize>) -> Result<Option<usize>, Error> {
+        let n = match requested {
+            Some(n) => n,
+            None if self.damping.is_none() => {
+                let n = AUTO_SUPERPOSITION_MODES.min(flexwing::modal::available(&self.structure));
+                eprintln!(
+                    "note: {} DoFs: modal superposition on the lowest {n} modes (--modes N to choose)",
+                    self.structure.len()
+                );
+                n
+            }
+            None => return Ok(None),
+        };
+        check_mode_count(n, &self.structure)?;
+        Ok(Some(n))
+    }
+    /// The physical viscous C of a small model.
+    pub fn viscous(&self, analysis: &str) -> Result<&flexwing::faer::Mat<f64>, Error> {
+        match &self.damping {
+            Some(d) => d.viscous(analysis),
+            None => Err(flexwing::InputError::new(
+                "elements",
+                format!("{analysis} in physical coordinates is limited to {DIRECT_MAX_DOFS} DoFs, this model has {}", self.structure.len()),
+            )
+            .hint("use modal superposition: --modes N")
+            .into()),
+        }
+    }
+    /// A modal state space on `n` modes, damping Φ C Φᵀ from the damping description.
+    pub fn modal_state_space(
+        &self,
+        n: usize,
+        static_correction: bool,
+        analysis: &str,
+    ) -> Result<(flexwing::statespace::StateSpace, flexwing::modal::Modes), Error> {
+        let modes = flexwing::modal::solve(&self.structure, Some(n))?;
+        let cm = flexwing::statespace::modal_damping(&self.model.damping, &modes, analysis)?;
+        let ss = flexwing::statespace::modal_form_with(
+            &self.structure,
+            &cm,
+            &modes,
+            &self.inputs,
+            &self.outputs,
+            static_correction,
+        )?;
+        Ok((ss, modes))
+    }
 }
 
 /// Loads the case, assembles it and resolves the channels (defaults: tip force and torque to tip
@@ -102,7 +163,11 @@ pub fn prepare(
     let structure = assemble(&model);
     let inputs = channels::parse_inputs(inputs, &structure.dofs)?;
     let outputs = channels::parse_outputs(outputs, &structure.dofs)?;
-    let damping = damping_matrix(&structure, &model.damping)?;
+    let damping = if structure.len() <= DIRECT_MAX_DOFS {
+        Some(damping_matrix(&structure, &model.damping)?)
+    } else {
+        None
+    };
     Ok(Prepared {
         model,
         structure,

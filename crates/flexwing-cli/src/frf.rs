@@ -1,13 +1,11 @@
 use std::path::PathBuf;
 
 use flexwing::frequency::{self, Frf};
-use flexwing::statespace::{self, Coordinates};
+
 use flexwing::{Error, modal, plot};
 use serde_json::json;
 
-use crate::common::{
-    ChannelArgs, Options, check_mode_count, check_outputs, plant_for, prepare, print_json,
-};
+use crate::common::{ChannelArgs, Options, check_outputs, plant_for, prepare, print_json};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -86,25 +84,22 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             Some(g) => g,
             None => default_grid(&modes)?,
         };
-        let frf: Frf = match a.modes {
+        let frf: Frf = match p.superposition_modes(a.modes)? {
             Some(n) => {
-                check_mode_count(n, &p.structure)?;
-                let c = p.damping.viscous("a modal frequency response")?;
-                let ss = statespace::build(
-                    &p.structure,
-                    c,
-                    &p.inputs,
-                    &p.outputs,
-                    Coordinates::Modal {
-                        modes: n,
-                        static_correction: true,
-                    },
-                )?;
-                frequency::from_state_space(&ss, &omega)?
+                let (ss, _) = p.modal_state_space(n, true, "a modal frequency response")?;
+                opts.timed("modal frequency response", || {
+                    frequency::from_state_space(&ss, &omega)
+                })?
             }
-            None => opts.timed("frequency response", || {
-                frequency::response(&p.structure, &p.damping, &p.inputs, &p.outputs, &omega)
-            })?,
+            None => {
+                let damping = p
+                    .damping
+                    .as_ref()
+                    .expect("small models carry their damping");
+                opts.timed("frequency response", || {
+                    frequency::response(&p.structure, damping, &p.inputs, &p.outputs, &omega)
+                })?
+            }
         };
         (p.model.title.clone(), modes, frf)
     };

@@ -129,8 +129,8 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         return simulate_plant(&a, opts, speed, &signals, steps, duration);
     }
     let p = prepare(a.case.as_deref(), &a.inputs, &a.outputs)?;
-    let c = p.damping.viscous("a time simulation")?;
-    let q0 = match &a.initial_mode {
+    // --initial-mode K[:AMP]: q(0) = AMP·φ_K (η_K(0) = AMP in modal coordinates).
+    let initial: Option<(usize, f64)> = match &a.initial_mode {
         None => None,
         Some(text) => {
             let (k, amp) = text.split_once(':').unwrap_or((text, "1"));
@@ -148,13 +148,19 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                     format!("mode {k} does not exist"),
                 ))
             })?;
-            let modes = modal::solve(&p.structure, Some(k))?;
-            Some(
-                (0..p.structure.len())
-                    .map(|i| amp * modes.shapes()[(i, k - 1)])
-                    .collect::<Vec<f64>>(),
-            )
+            Some((k, amp))
         }
+    };
+    let physical_q0 = || -> Result<Option<Vec<f64>>, Error> {
+        let Some((k, amp)) = initial else {
+            return Ok(None);
+        };
+        let modes = modal::solve(&p.structure, Some(k))?;
+        Ok(Some(
+            (0..p.structure.len())
+                .map(|i| amp * modes.shapes()[(i, k - 1)])
+                .collect(),
+        ))
     };
     let (t, u) = time::sample(&signals, a.dt, steps);
     let started = std::time::Instant::now();
@@ -169,43 +175,51 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             }
             let setup = newmark::NewmarkSetup {
                 structure: &p.structure,
-                damping: c,
+                damping: p.viscous("a Newmark simulation")?,
                 inputs: &p.inputs,
                 outputs: &p.outputs,
                 dt: a.dt,
-                q0,
+                q0: physical_q0()?,
                 v0: None,
             };
             newmark::run(&setup, &u)?.0
         }
         Method::Zoh | Method::Foh => {
-            let coords = match a.modes {
-                Some(n) => {
-                    check_mode_count(n, &p.structure)?;
-                    Coordinates::Modal {
-                        modes: n,
-                        static_correction: false,
-                    }
+            let modal = p.superposition_modes(a.modes)?;
+            let ss = match modal {
+                Some(n) => p.modal_state_space(n, false, "a time simulation")?.0,
+                None => {
+                    let c = p.viscous("a time simulation")?;
+                    statespace::build(
+                        &p.structure,
+                        c,
+                        &p.inputs,
+                        &p.outputs,
+                        Coordinates::Physical,
+                    )?
                 }
-                None => Coordinates::Physical,
             };
-            let ss = statespace::build(&p.structure, c, &p.inputs, &p.outputs, coords)?;
             let hold = if a.method == Method::Zoh {
                 Hold::Zoh
             } else {
                 Hold::Foh
             };
             let mut x0 = vec![0.0; ss.n_states()];
-            if let Some(q0) = &q0 {
-                if a.modes.is_some() {
+            match (&initial, modal) {
+                (Some((k, amp)), Some(n)) if *k <= n => x0[k - 1] = *amp,
+                (Some((k, _)), Some(n)) => {
                     return Err(InputError::new(
                         "--initial-mode",
-                        "initial conditions are given in physical coordinates",
+                        format!("mode {k} is not among the {n} modes of the modal model"),
                     )
-                    .hint("drop --modes")
+                    .hint(format!("use --modes {k} or more"))
                     .into());
                 }
-                x0[..q0.len()].copy_from_slice(q0);
+                (Some(_), None) => {
+                    let q0 = physical_q0()?.expect("an initial mode is given");
+                    x0[..q0.len()].copy_from_slice(&q0);
+                }
+                (None, _) => {}
             }
             // A bar for long runs, advanced every 4096 steps.
             let bar = crate::common::progress(opts, steps as u64, "of the time steps");

@@ -4,7 +4,7 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{Hold, discretize};
 use flexwing::{Error, InputError, io};
 
-use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, prepare};
+use crate::common::{ChannelArgs, Options, check_outputs, prepare};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -37,18 +37,22 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         );
     }
     let p = prepare(a.case.as_deref(), &a.channels.inputs, &a.channels.outputs)?;
-    let coords = match a.modes {
+    let mut ss = match p.superposition_modes(a.modes)? {
         Some(n) => {
-            check_mode_count(n, &p.structure)?;
-            Coordinates::Modal {
-                modes: n,
-                static_correction: a.static_correction,
-            }
+            p.modal_state_space(n, a.static_correction, "a state-space model")?
+                .0
         }
-        None => Coordinates::Physical,
+        None => {
+            let c = p.viscous("a state-space model")?;
+            statespace::build(
+                &p.structure,
+                c,
+                &p.inputs,
+                &p.outputs,
+                Coordinates::Physical,
+            )?
+        }
     };
-    let c = p.damping.viscous("a state-space model")?;
-    let mut ss = statespace::build(&p.structure, c, &p.inputs, &p.outputs, coords)?;
     if let Some(dt) = a.discrete {
         ss = discretize(&ss, dt, Hold::Zoh);
     }

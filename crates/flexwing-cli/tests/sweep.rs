@@ -20,11 +20,23 @@ fn grid_sweep_of_the_mass_follows_the_scaling_law() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("m.csv");
     let o = run(&[
-        "sweep", "--set", "segment.1.m=0.5,0.94,2", "--analysis", "modes", "--count", "3",
-        "--csv", csv.to_str().unwrap(),
+        "sweep",
+        "--set",
+        "segment.1.m=0.5,0.94,2",
+        "--analysis",
+        "modes",
+        "--count",
+        "3",
+        "--csv",
+        csv.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let header = std::fs::read_to_string(&csv).unwrap().lines().next().unwrap().to_string();
+    let header = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
     assert_eq!(header, "point,segment.1.m,f1_hz,f2_hz,f3_hz,error");
     let mut r = rows(&csv);
     r.sort_by_key(|row| row[0].parse::<usize>().unwrap());
@@ -45,8 +57,16 @@ fn a_killed_sweep_resumes_without_redoing_points() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("flutter.csv");
     let args = [
-        "sweep", &example("goland_wing.toml"), "--set", "segment.1.EI=8e6:12e6:120",
-        "--analysis", "flutter", "--jobs", "1", "--csv", csv.to_str().unwrap(),
+        "sweep",
+        &example("goland_wing.toml"),
+        "--set",
+        "segment.1.EI=8e6:12e6:120",
+        "--analysis",
+        "flutter",
+        "--jobs",
+        "1",
+        "--csv",
+        csv.to_str().unwrap(),
     ];
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_flexwing"))
         .args(args)
@@ -62,14 +82,25 @@ fn a_killed_sweep_resumes_without_redoing_points() {
     child.kill().unwrap();
     child.wait().unwrap();
     let before = rows(&csv).len();
-    assert!(before >= 9 && before < 120, "{before} rows before the resume");
+    assert!(
+        before >= 9 && before < 120,
+        "{before} rows before the resume"
+    );
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("already in the file"), "{}", stderr(&o));
     let mut ids: Vec<usize> = rows(&csv).iter().map(|r| r[0].parse().unwrap()).collect();
     ids.sort_unstable();
-    assert_eq!(ids, (0..120).collect::<Vec<_>>(), "every point exactly once");
-    assert!(rows(&csv).iter().all(|r| r.last().unwrap().is_empty() && !r[3].is_empty()));
+    assert_eq!(
+        ids,
+        (0..120).collect::<Vec<_>>(),
+        "every point exactly once"
+    );
+    assert!(
+        rows(&csv)
+            .iter()
+            .all(|r| r.last().unwrap().is_empty() && !r[3].is_empty())
+    );
 }
 
 /// Shards split the points and together give the unsharded sweep, value for value.
@@ -79,8 +110,17 @@ fn shards_concatenate_to_the_whole_sweep() {
     let run_to = |name: &str, shard: Option<&str>| {
         let csv = dir.path().join(name);
         let mut args = vec![
-            "sweep", "--set", "segment.1.section.E=2e10:2.6e10:3", "--set", "segment.1.section.G=3e6:5e6:3",
-            "--analysis", "modes", "--count", "2", "--csv", csv.to_str().unwrap(),
+            "sweep",
+            "--set",
+            "segment.1.section.E=2e10:2.6e10:3",
+            "--set",
+            "segment.1.section.G=3e6:5e6:3",
+            "--analysis",
+            "modes",
+            "--count",
+            "2",
+            "--csv",
+            csv.to_str().unwrap(),
         ]
         .into_iter()
         .map(String::from)
@@ -113,15 +153,34 @@ fn latin_hypercube_is_reproducible_and_stratified() {
     let sample = |name: &str, seed: &str| {
         let csv = dir.path().join(name);
         let o = run(&[
-            "sweep", "--set", "segment.1.m=0.5:1.5:2", "--sample", "lhs", "--samples", "8",
-            "--seed", seed, "--analysis", "modes", "--count", "1", "--csv", csv.to_str().unwrap(),
+            "sweep",
+            "--set",
+            "segment.1.m=0.5:1.5:2",
+            "--sample",
+            "lhs",
+            "--samples",
+            "8",
+            "--seed",
+            seed,
+            "--analysis",
+            "modes",
+            "--count",
+            "1",
+            "--csv",
+            csv.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
         let mut r = rows(&csv);
         r.sort_by_key(|row| row[0].parse::<usize>().unwrap());
-        r.iter().map(|row| row[1].parse::<f64>().unwrap()).collect::<Vec<f64>>()
+        r.iter()
+            .map(|row| row[1].parse::<f64>().unwrap())
+            .collect::<Vec<f64>>()
     };
-    let (a, b, c) = (sample("a.csv", "7"), sample("b.csv", "7"), sample("c.csv", "8"));
+    let (a, b, c) = (
+        sample("a.csv", "7"),
+        sample("b.csv", "7"),
+        sample("c.csv", "8"),
+    );
     assert_eq!(a, b);
     assert_ne!(a, c);
     let mut strata: Vec<usize> = a.iter().map(|m| ((m - 0.5) / 1.0 * 8.0) as usize).collect();
@@ -135,13 +194,86 @@ fn bad_sweep_input_is_refused_with_exit_2() {
     let csv = dir.path().join("x.csv");
     let c = csv.to_str().unwrap();
     for (args, needle) in [
-        (vec!["sweep", "--set", "segment.1.EJ=1:2:3", "--analysis", "modes", "--csv", c], "unknown field `EJ`"),
-        (vec!["sweep", "--set", "segment.1.m=1:x:3", "--analysis", "modes", "--csv", c], "'x' is not a number"),
-        (vec!["sweep", "--set", "segment.1.m=1:2:3", "--shard", "0/2", "--analysis", "modes", "--csv", c], "out of range"),
-        (vec!["sweep", "--set", "segment.1.m=1:2:3", "--shard", "3/2", "--analysis", "modes", "--csv", c], "out of range"),
-        (vec!["sweep", "--set", "segment.2.m=1:2:3", "--analysis", "modes", "--csv", c], "numbered from 1"),
-        (vec!["sweep", "--analysis", "modes", "--csv", c], "at least one --set"),
-        (vec!["sweep", "--set", "segment.1.m=1:2:3", "--analysis", "flutter", "--csv", c], "[aero]"),
+        (
+            vec![
+                "sweep",
+                "--set",
+                "segment.1.EJ=1:2:3",
+                "--analysis",
+                "modes",
+                "--csv",
+                c,
+            ],
+            "unknown field `EJ`",
+        ),
+        (
+            vec![
+                "sweep",
+                "--set",
+                "segment.1.m=1:x:3",
+                "--analysis",
+                "modes",
+                "--csv",
+                c,
+            ],
+            "'x' is not a number",
+        ),
+        (
+            vec![
+                "sweep",
+                "--set",
+                "segment.1.m=1:2:3",
+                "--shard",
+                "0/2",
+                "--analysis",
+                "modes",
+                "--csv",
+                c,
+            ],
+            "out of range",
+        ),
+        (
+            vec![
+                "sweep",
+                "--set",
+                "segment.1.m=1:2:3",
+                "--shard",
+                "3/2",
+                "--analysis",
+                "modes",
+                "--csv",
+                c,
+            ],
+            "out of range",
+        ),
+        (
+            vec![
+                "sweep",
+                "--set",
+                "segment.2.m=1:2:3",
+                "--analysis",
+                "modes",
+                "--csv",
+                c,
+            ],
+            "numbered from 1",
+        ),
+        (
+            vec!["sweep", "--analysis", "modes", "--csv", c],
+            "at least one --set",
+        ),
+        (
+            vec![
+                "sweep",
+                "--set",
+                "segment.1.m=1:2:3",
+                "--analysis",
+                "flutter",
+                "--csv",
+                c,
+            ],
+            "[aero]",
+        ),
         (vec!["modes", "--set", "segment.1.m"], "not PATH=VALUE"),
     ] {
         let o = run(&args);
@@ -156,5 +288,9 @@ fn bad_sweep_input_is_refused_with_exit_2() {
 fn set_refines_the_mesh_of_any_command() {
     let o = run(&["modes", "--set", "segment.1.elements=8", "--count", "3"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(common::stdout(&o).contains("24 DoFs"), "{}", common::stdout(&o));
+    assert!(
+        common::stdout(&o).contains("24 DoFs"),
+        "{}",
+        common::stdout(&o)
+    );
 }

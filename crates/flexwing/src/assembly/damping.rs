@@ -21,14 +21,19 @@ impl DampingMatrix {
     pub fn viscous(&self, analysis: &str) -> Result<&Mat<f64>, Error> {
         match self {
             DampingMatrix::Viscous(c) => Ok(c),
-            DampingMatrix::Hysteretic { g } => Err(InputError::new(
-                "damping.kind",
-                format!("structural damping (g = {g}) is defined in the frequency domain only; {analysis} needs viscous damping"),
-            )
-            .hint("use kind = \"rayleigh\" or \"modal\" (ζ ≈ g/2 at resonance)")
-            .into()),
+            DampingMatrix::Hysteretic { g } => Err(hysteretic_refused(*g, analysis)),
         }
     }
+}
+
+/// The error for structural damping in an analysis that needs a viscous C.
+pub fn hysteretic_refused(g: f64, analysis: &str) -> Error {
+    InputError::new(
+        "damping.kind",
+        format!("structural damping (g = {g}) is defined in the frequency domain only; {analysis} needs viscous damping"),
+    )
+    .hint("use kind = \"rayleigh\" or \"modal\" (ζ ≈ g/2 at resonance)")
+    .into()
 }
 
 /// Builds the damping of a structure:

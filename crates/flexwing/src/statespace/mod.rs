@@ -15,6 +15,7 @@ use faer::{Mat, Side, c64};
 use crate::assembly::{InputChannel, OutputChannel, Quantity, Structure};
 use crate::error::{Error, InputError};
 use crate::modal::{self, Modes};
+use crate::model::Damping;
 
 /// A linear time-invariant system with labelled states, inputs and outputs.
 #[derive(Debug, Clone, PartialEq)]
@@ -141,7 +142,7 @@ fn labels_out(outputs: &[OutputChannel]) -> Vec<String> {
     outputs.iter().map(|o| o.label.clone()).collect()
 }
 
-/// Modal state space over the given modes.
+/// Modal state space over the given modes, with the physical viscous damping `c`.
 pub fn modal_form(
     s: &Structure,
     c: &Mat<f64>,
@@ -150,10 +151,52 @@ pub fn modal_form(
     outputs: &[OutputChannel],
     static_correction: bool,
 ) -> Result<StateSpace, Error> {
+    let phi = modes.shapes();
+    let cm_modal = phi.transpose() * c * phi;
+    modal_form_with(s, &cm_modal, modes, inputs, outputs, static_correction)
+}
+
+/// Φᵀ C Φ from the damping description, without a physical C (large models): Rayleigh
+/// a₀I + a₁Ω² (Φ mass-normalised: ΦᵀMΦ = I, ΦᵀKΦ = Ω²), modal diag(2ζᵢωᵢ), none 0. Both equal
+/// ΦᵀCΦ of the physical matrices of [`crate::assembly::damping_matrix`]. Structural (hysteretic)
+/// damping has no viscous form and is refused.
+pub fn modal_damping(damping: &Damping, modes: &Modes, analysis: &str) -> Result<Mat<f64>, Error> {
+    let nm = modes.len();
+    let w = &modes.omega_rad_s;
+    Ok(match damping {
+        Damping::None => Mat::zeros(nm, nm),
+        Damping::Rayleigh { a0, a1 } => {
+            Mat::from_fn(
+                nm,
+                nm,
+                |i, j| if i == j { a0 + a1 * w[i] * w[i] } else { 0.0 },
+            )
+        }
+        Damping::Modal(z) => {
+            Mat::from_fn(
+                nm,
+                nm,
+                |i, j| if i == j { 2.0 * z.zeta(i) * w[i] } else { 0.0 },
+            )
+        }
+        Damping::Structural { g } => {
+            return Err(crate::assembly::damping::hysteretic_refused(*g, analysis));
+        }
+    })
+}
+
+/// Modal state space over the given modes, with modal damping Φᵀ C Φ given.
+pub fn modal_form_with(
+    s: &Structure,
+    cm_modal: &Mat<f64>,
+    modes: &Modes,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+    static_correction: bool,
+) -> Result<StateSpace, Error> {
     let (n, nm) = (s.len(), modes.len());
     let phi = modes.shapes();
     let bf = selection(n, inputs);
-    let cm_modal = phi.transpose() * c * phi;
     let gb = phi.transpose() * &bf;
     let mut a = Mat::<f64>::zeros(2 * nm, 2 * nm);
     for i in 0..nm {
@@ -173,14 +216,9 @@ pub fn modal_form(
     let mut d = Mat::<f64>::zeros(ny, nu);
     let residual_flex = if static_correction && outputs.iter().any(|o| o.quantity == Quantity::Disp)
     {
-        let llt = s
-            .stiffness()
-            .llt(Side::Lower)
-            .map_err(|_| Error::NotPositiveDefinite {
-                matrix: "stiffness",
-                free_dofs: n,
-            })?;
-        let kinv_b = llt.solve(&bf);
+        // K⁻¹B_f by statics: exact, O(n) per input, no factorization of K.
+        let mut kinv_b = bf.clone();
+        s.flexibility().solve_in_place(kinv_b.as_mut());
         // (K⁻¹ − Φ Ω⁻² Φᵀ) B_f
         let scaled = Mat::from_fn(n, nm, |i, j| phi[(i, j)] / modes.omega_rad_s[j].powi(2));
         Some(&kinv_b - &scaled * &gb)
