@@ -4,8 +4,9 @@
 //! every entry lies within `kd = 5` of the diagonal (3 DoFs per node, two nodes per element). The
 //! lower band is stored diagonal by diagonal: `data[d·n + j] = A[j+d, j]`, (kd + 1)·n values, no
 //! indices — 48 bytes per equation, against 144 for compressed columns of both triangles. A
-//! product is kd + 1 independent streaming loops, one per diagonal, with no dependency chain
-//! between iterations (a column-by-column loop was latency-bound at ~10 ns per equation).
+//! product runs over blocks of rows, each diagonal of a block a streaming loop with no dependency
+//! chain between iterations (a column-by-column loop was latency-bound at ~10 ns per equation;
+//! whole-length diagonal loops re-read x and y from memory 2·kd + 1 times).
 
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Mat, MatRef};
@@ -98,17 +99,29 @@ impl SymBand {
                 .try_as_col_major_mut()
                 .expect("columns of a Mat are contiguous")
                 .as_slice_mut();
-            for ((o, a), x) in out.iter_mut().zip(self.diag(0)).zip(xs) {
-                *o = a * x;
-            }
-            for d in 1..=self.kd {
-                let a = self.diag(d);
-                // Below the diagonal: y[j+d] += a_j x_j; above: y[j] += a_j x[j+d].
-                for ((o, a), x) in out[d..].iter_mut().zip(a).zip(&xs[..n - d]) {
+            out.fill(0.0);
+            // Blocks of rows, all diagonals per block, so x and y stay in cache (one pass over
+            // the matrix instead of 2·kd + 1 over x and y).
+            const BLOCK: usize = 4096;
+            for b0 in (0..n).step_by(BLOCK) {
+                let b1 = (b0 + BLOCK).min(n);
+                for ((o, a), x) in out[b0..b1].iter_mut().zip(&self.diag(0)[b0..b1]).zip(&xs[b0..b1]) {
                     *o += a * x;
                 }
-                for ((o, a), x) in out[..n - d].iter_mut().zip(a).zip(&xs[d..]) {
-                    *o += a * x;
+                for d in 1..=self.kd {
+                    // Columns j in [b0, e) of the d-th subdiagonal (j + d < n).
+                    let e = b1.min(n - d);
+                    if e <= b0 {
+                        continue;
+                    }
+                    let a = &self.diag(d)[b0..e];
+                    // Below the diagonal: y[j+d] += a_j x_j; above: y[j] += a_j x[j+d].
+                    for ((o, a), x) in out[b0 + d..e + d].iter_mut().zip(a).zip(&xs[b0..e]) {
+                        *o += a * x;
+                    }
+                    for ((o, a), x) in out[b0..e].iter_mut().zip(a).zip(&xs[b0 + d..e + d]) {
+                        *o += a * x;
+                    }
                 }
             }
         }

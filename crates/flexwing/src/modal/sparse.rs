@@ -61,7 +61,7 @@ pub struct ModalOptions {
     pub shift_rad2_s2: f64,
     /// Lanczos: relative residual ‖Tφ − θφ‖_M ≤ tol·θ of each returned pair.
     pub tol: f64,
-    /// Lanczos basis size (default max(2·count + 1, count + 20)).
+    /// Lanczos basis size (default max(5·count/2, count + 20)).
     pub ncv: Option<usize>,
 }
 
@@ -137,7 +137,7 @@ pub(super) fn pairs(
     // The penalty clamp adds artificial modes; ask for enough to drop them.
     let wanted = (count + s.dofs.penalized().len()).min(n - 2);
     let lopts = LanczosOptions {
-        ncv: opts.ncv.unwrap_or((2 * wanted + 1).max(wanted + 20)),
+        ncv: opts.ncv.unwrap_or((5 * wanted / 2).max(wanted + 20)),
         tol: opts.tol,
         max_restarts: 200,
     };
