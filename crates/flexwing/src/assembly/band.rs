@@ -105,7 +105,11 @@ impl SymBand {
             const BLOCK: usize = 4096;
             for b0 in (0..n).step_by(BLOCK) {
                 let b1 = (b0 + BLOCK).min(n);
-                for ((o, a), x) in out[b0..b1].iter_mut().zip(&self.diag(0)[b0..b1]).zip(&xs[b0..b1]) {
+                for ((o, a), x) in out[b0..b1]
+                    .iter_mut()
+                    .zip(&self.diag(0)[b0..b1])
+                    .zip(&xs[b0..b1])
+                {
                     *o += a * x;
                 }
                 for d in 1..=self.kd {
