@@ -13,7 +13,8 @@
 //! with the strip integrals of `strip`: M_a = ρπ[b²P_vv + b³a(P_vφ + P_φv) + b⁴(⅛ + a²)P_φφ],
 //! C_nc = ρU[−πb²P_vφ + πb³(½ − a)P_φφ], D₁ = −P_vv + b(½ − a)P_vφ − b(a + ½)P_φv
 //! + b²(a + ½)(½ − a)P_φφ, D₀ = P_vφ + b(a + ½)P_φφ; g, γ the load vectors ∫(N_vᵀ + b(a + ½)N_φᵀ)
-//! over the flap and over the segment; F_β the flap's non-circulatory loads (`flap`). In the
+//! over the flap and over the segment; F_β the flap's non-circulatory loads (`flap`) plus its
+//! inertial loads S_β β̈ (force) and −(I_β + d_h S_β) β̈ (torque) per unit span. In the
 //! frequency domain the circulatory part is exactly the strip operator of `strip` with C replaced
 //! by Jones' C.
 
@@ -438,6 +439,8 @@ impl<'a> PlantBuilder<'a> {
                 };
                 let g: Vec<f64> = (0..n).map(|i| hv[i] + bs * (aa + 0.5) * hp[i]).collect();
                 let fc = flap_coefficients(bs, aa, flap.c(), rho, u);
+                // Hinge aft of the elastic axis (m).
+                let d_h = bs * (flap.c() - aa);
                 let ib = i_flap(f);
                 let cmd = u_col(&PlantInput::FlapCommand(f));
                 for i in 0..n {
@@ -451,7 +454,13 @@ impl<'a> PlantBuilder<'a> {
                         lift(1) + circ * 0.5 * g[i] * fc.downwash[1],
                         cmd,
                     );
-                    add_combo(&mut fx, &mut fu, i, &acc_of(f), lift(2), cmd);
+                    // The flap's own inertia, driven by the servo: a section point ξ aft of the
+                    // hinge moves by w = v − (d_h + ξ)φ − ξβ, so the kinetic energy has the
+                    // cross terms −S_β(v̇ − d_h φ̇)β̇ + I_β φ̇β̇ and the wing feels
+                    // +S_β β̈ (force) and −(I_β + d_h S_β) β̈ (torque) per unit span.
+                    let inertial = flap.static_moment_kg * hv[i]
+                        - (flap.inertia_kg_m + d_h * flap.static_moment_kg) * hp[i];
+                    add_combo(&mut fx, &mut fu, i, &acc_of(f), lift(2) + inertial, cmd);
                     for (lag, (_, bi)) in JONES_WAGNER.iter().enumerate() {
                         let rate = u / bs * bi;
                         a[(i_lag(sg, lag) + i, ib)] += rate * g[i] * fc.downwash[0];

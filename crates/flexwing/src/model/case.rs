@@ -43,6 +43,13 @@ pub struct FlapSpec {
     pub end: f64,
     /// Hinge line as a fraction of the chord from the leading edge, 0 < hinge < 1.
     pub hinge: f64,
+    /// Flap moment of inertia about the hinge per unit span (kg·m²/m), default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<f64>,
+    /// Flap static moment about the hinge per unit span (kg·m/m), positive with the flap's CG aft
+    /// of the hinge, default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_moment: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]

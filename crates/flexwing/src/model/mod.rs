@@ -65,6 +65,10 @@ pub struct Flap {
     pub end_m: f64,
     /// Hinge line, fraction of chord from the leading edge.
     pub hinge: f64,
+    /// I_β: moment of inertia about the hinge per unit span (kg·m²/m).
+    pub inertia_kg_m: f64,
+    /// S_β: static moment about the hinge per unit span (kg·m/m), CG aft of the hinge positive.
+    pub static_moment_kg: f64,
 }
 
 impl Flap {
@@ -304,10 +308,19 @@ impl Model {
                 )
                 .hint("give chord and elastic_axis on every segment the flap covers"));
             }
+            let inertia =
+                non_negative(f.inertia.unwrap_or(0.0), &format!("{p}.inertia"), "kg·m²/m")?;
+            let static_moment = finite(
+                f.static_moment.unwrap_or(0.0),
+                &format!("{p}.static_moment"),
+                "kg·m/m",
+            )?;
             flaps.push(Flap {
                 start_m: f.start,
                 end_m: f.end.min(span),
                 hinge: f.hinge,
+                inertia_kg_m: inertia,
+                static_moment_kg: static_moment,
             });
         }
         let actuator = match &case.actuator {

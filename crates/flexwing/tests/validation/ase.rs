@@ -518,3 +518,87 @@ fn first_order_servo() {
         assert!((beta - want).abs() < 1e-12, "sample {k}: {beta} vs {want}");
     }
 }
+
+/// Flap inertia in vacuum (ρ = 0): the only load of the servo-driven flap on the wing is
+/// inertial, S_β β̈ (force) and −(I_β + d_h S_β) β̈ (torque) per unit span (Lagrange's equations
+/// of a flap point at w = v − (d_h + ξ)φ − ξβ; Bisplinghoff, Ashley & Halfman, Aeroelasticity,
+/// §6-3). Its generalized force is built here independently from the consistent load vectors of
+/// a uniform line load, ∫N_vᵀ = [L/2, L²/12, L/2, −L²/12] and ∫N_φᵀ = [L/2, L/2], on the five
+/// elements under the Goland flap; the plant's flap-command → tip-deflection response must equal
+/// tip·(Ω² − ω² + iωĈ)⁻¹ F (−ω²) A(iω), A the second-order servo, to 1e-9.
+#[test]
+fn flap_inertia_loads_the_wing_in_vacuum() {
+    use flexwing::assembly::Dof;
+    use flexwing::faer::linalg::solvers::Solve;
+    let (mut model, s, modes, c) = goland();
+    let (i_b, s_b) = (0.8, 1.5);
+    model.flaps[0].inertia_kg_m = i_b;
+    model.flaps[0].static_moment_kg = s_b;
+    let inp = [PlantInput::FlapCommand(0)];
+    let out = [PlantOutput::parse("tip.v", &model, &s).unwrap()];
+    let ss = plant(&model, &s, &modes, &c, 120.0, 0.0, &inp, &out).unwrap();
+    // Independent generalized force of a unit β̈.
+    let chord = 1.8288;
+    let d_h = (0.8 - 0.33) * chord;
+    let mut f = vec![0.0; s.len()];
+    for e in 15..20 {
+        let l = model.elements[e].length_m;
+        let nv = [l / 2.0, l * l / 12.0, l / 2.0, -l * l / 12.0];
+        let dofs = [
+            (e, Dof::V),
+            (e, Dof::Theta),
+            (e + 1, Dof::V),
+            (e + 1, Dof::Theta),
+        ];
+        for (k, (node, dof)) in dofs.iter().enumerate() {
+            if let Some(q) = s.dofs.eq(*node, *dof) {
+                f[q] += s_b * nv[k];
+            }
+        }
+        for node in [e, e + 1] {
+            if let Some(q) = s.dofs.eq(node, Dof::Phi) {
+                f[q] -= (i_b + d_h * s_b) * l / 2.0;
+            }
+        }
+    }
+    let phi = modes.shapes();
+    let n = modes.len();
+    let fm: Vec<f64> = (0..n)
+        .map(|k| (0..s.len()).map(|q| phi[(q, k)] * f[q]).sum())
+        .collect();
+    let cm = phi.transpose() * &c * phi;
+    let tip = s.dofs.eq(model.node_count() - 1, Dof::V).unwrap();
+    let (wa, za) = (model.actuator.omega_rad_s, model.actuator.zeta);
+    let omega = [5.0, 30.0, 48.0, 100.0, 400.0];
+    let frf = flexwing::frequency::from_state_space(&ss, &omega).unwrap();
+    for (k, &w) in omega.iter().enumerate() {
+        let z = Mat::from_fn(n, n, |i, j| {
+            let stiff = if i == j {
+                modes.omega_rad_s[i].powi(2) - w * w
+            } else {
+                0.0
+            };
+            c64::new(stiff, w * cm[(i, j)])
+        });
+        let servo = c64::new(wa * wa, 0.0) / c64::new(wa * wa - w * w, 2.0 * za * wa * w);
+        let rhs = Mat::from_fn(n, 1, |i, _| {
+            c64::new(fm[i], 0.0) * c64::new(-w * w, 0.0) * servo
+        });
+        let eta = z.partial_piv_lu().solve(&rhs);
+        let want: c64 = (0..n)
+            .map(|i| c64::new(phi[(tip, i)], 0.0) * eta[(i, 0)])
+            .sum();
+        let got = frf.h[0][0][k];
+        assert!(
+            (got - want).norm() <= 1e-9 * want.norm(),
+            "ω = {w}: {got} vs {want}"
+        );
+    }
+    // Without inertia and without air the flap does nothing.
+    model.flaps[0].inertia_kg_m = 0.0;
+    model.flaps[0].static_moment_kg = 0.0;
+    let ss0 = plant(&model, &s, &modes, &c, 120.0, 0.0, &inp, &out).unwrap();
+    let h0 = flexwing::frequency::from_state_space(&ss0, &omega).unwrap();
+    let worst = h0.h[0][0].iter().map(|h| h.norm()).fold(0.0, f64::max);
+    assert!(worst < 1e-12, "{worst:e}"); // LU round-off only
+}
