@@ -235,6 +235,21 @@ fn every_row_of_the_bad_input_table() {
         ("end = 6.096           # m", "end = 7.0", "flap[0].end"),
         ("hinge = 0.8 ", "hinge = 1.2 ", "flap[0].hinge"),
         ("omega = 150.0 ", "omega = 0.0 ", "actuator.omega"),
+        (
+            "hinge = 0.8 ",
+            "hinge = 0.8\nhinge_stiffness = -5.0\ninertia = 0.5 ",
+            "flap[0].hinge_stiffness",
+        ),
+        (
+            "hinge = 0.8 ",
+            "hinge = 0.8\nhinge_stiffness = 1e4 ",
+            "flap[0].inertia",
+        ),
+        (
+            "hinge = 0.8 ",
+            "hinge = 0.8\ninertia = -1.0 ",
+            "flap[0].inertia",
+        ),
     ] {
         row(
             17,

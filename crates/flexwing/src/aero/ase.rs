@@ -333,21 +333,39 @@ impl<'a> PlantBuilder<'a> {
         let second = model.actuator.order == 2;
         let spf = if second { 2 } else { 1 };
         let i_flap = |f: usize| 2 * n + 2 * nseg * n + 2 * nseg + spf * f;
-        // Hinge-moment outputs need the C-filtered downwash over each flapped segment.
+        // Flaps on a hinge spring are degrees of freedom: their index among them.
+        let mut flexible = vec![None; nflap];
+        let mut nfl = 0;
+        for (f, flap) in model.flaps.iter().enumerate() {
+            if flap.hinge_stiffness_n_m_rad.is_some() {
+                flexible[f] = Some(nfl);
+                nfl += 1;
+            }
+        }
+        // Hinge moments (outputs, and the equation of a flexible flap) need the C-filtered
+        // downwash over each flapped segment.
         let hinge_pairs: Vec<(usize, usize)> = (0..nseg)
             .flat_map(|sg| (0..nflap).map(move |f| (sg, f)))
             .filter(|&(sg, f)| {
-                self.flap_vectors[sg][f].is_some() && outputs.contains(&PlantOutput::HingeMoment(f))
+                self.flap_vectors[sg][f].is_some()
+                    && (outputs.contains(&PlantOutput::HingeMoment(f)) || flexible[f].is_some())
             })
             .collect();
         let i_hinge = |pair: usize, lag: usize| {
             2 * n + 2 * nseg * n + 2 * nseg + spf * nflap + 2 * pair + lag
         };
-        let nx = 2 * n + 2 * nseg * n + 2 * nseg + spf * nflap + 2 * hinge_pairs.len();
+        let nx_servo = 2 * n + 2 * nseg * n + 2 * nseg + spf * nflap + 2 * hinge_pairs.len();
+        // Flexible flap f: angle and rate states after everything else.
+        let i_fdof = |fl: usize| nx_servo + 2 * fl;
+        let nx = nx_servo + 2 * nfl;
+        // The flap angle the aerodynamics see: the flap's own DoF, or the servo's angle.
+        let angle_of = |f: usize| flexible[f].map_or(i_flap(f), i_fdof);
         // β̇ and β̈ of a flap as (state terms, command weight). First order: β̇ = ω(β_c − β) and
         // β̈ ≈ −ωβ̇ (the command's own rate is not an input, so its impulse is left out).
         let rate_of = |f: usize| -> (Vec<(usize, f64)>, f64) {
-            if second {
+            if let Some(fl) = flexible[f] {
+                (vec![(i_fdof(fl) + 1, 1.0)], 0.0)
+            } else if second {
                 (vec![(i_flap(f) + 1, 1.0)], 0.0)
             } else {
                 (vec![(i_flap(f), -om_a)], om_a)
@@ -369,11 +387,16 @@ impl<'a> PlantBuilder<'a> {
         let nu = inputs.len();
         let u_col = |want: &PlantInput| inputs.iter().position(|i| i == want);
         // Generalized-force rows F = Fx x + Fu u (n rows), and the mass I + Σ M_a.
-        let mut fx = Mat::<f64>::zeros(n, nx);
-        let mut fu = Mat::<f64>::zeros(n, nu);
         let mut a = Mat::<f64>::zeros(nx, nx);
         let mut b = Mat::<f64>::zeros(nx, nu);
-        let mut mtot = Mat::<f64>::identity(n, n);
+        // Generalized accelerations [η̈; β̈ of the flexible flaps]: mass and force rows.
+        let ng = n + nfl;
+        let mut fx = Mat::<f64>::zeros(ng, nx);
+        let mut fu = Mat::<f64>::zeros(ng, nu);
+        let mut mtot = Mat::<f64>::identity(ng, ng);
+        for fl in 0..nfl {
+            mtot[(n + fl, n + fl)] = 0.0;
+        }
         let cs = &self.cs;
         for i in 0..n {
             fx[(i, i_eta + i)] -= modes.omega_rad_s[i].powi(2);
@@ -441,7 +464,7 @@ impl<'a> PlantBuilder<'a> {
                 let fc = flap_coefficients(bs, aa, flap.c(), rho, u);
                 // Hinge aft of the elastic axis (m).
                 let d_h = bs * (flap.c() - aa);
-                let ib = i_flap(f);
+                let ib = angle_of(f);
                 let cmd = u_col(&PlantInput::FlapCommand(f));
                 for i in 0..n {
                     let lift = |k: usize| hv[i] * fc.lift_nc[k] + hp[i] * fc.moment_nc[k];
@@ -460,7 +483,11 @@ impl<'a> PlantBuilder<'a> {
                     // +S_β β̈ (force) and −(I_β + d_h S_β) β̈ (torque) per unit span.
                     let inertial = flap.static_moment_kg * hv[i]
                         - (flap.inertia_kg_m + d_h * flap.static_moment_kg) * hp[i];
-                    add_combo(&mut fx, &mut fu, i, &acc_of(f), lift(2) + inertial, cmd);
+                    match flexible[f] {
+                        // β̈ of a flap DoF is an unknown acceleration: into the mass matrix.
+                        Some(fl) => mtot[(i, n + fl)] -= lift(2) + inertial,
+                        None => add_combo(&mut fx, &mut fu, i, &acc_of(f), lift(2) + inertial, cmd),
+                    }
                     for (lag, (_, bi)) in JONES_WAGNER.iter().enumerate() {
                         let rate = u / bs * bi;
                         a[(i_lag(sg, lag) + i, ib)] += rate * g[i] * fc.downwash[0];
@@ -512,7 +539,7 @@ impl<'a> PlantBuilder<'a> {
                 .map(|j| (i_deta + j, -hv[j] + bs * (0.5 - aa) * hp[j]))
                 .collect();
             terms.extend((0..n).map(|j| (i_eta + j, u * hp[j])));
-            terms.push((i_flap(f), len * fc.downwash[0]));
+            terms.push((angle_of(f), len * fc.downwash[0]));
             let (rate, rate_cmd) = rate_of(f);
             terms.extend(rate.iter().map(|&(col, w)| (col, w * len * fc.downwash[1])));
             (terms, rate_cmd * len * fc.downwash[1])
@@ -531,15 +558,55 @@ impl<'a> PlantBuilder<'a> {
                 a[(row, row)] -= rate;
             }
         }
-        // η rows.
-        let llt = mtot
-            .llt(faer::Side::Lower)
-            .map_err(|_| Error::NotPositiveDefinite {
-                matrix: "structural + apparent mass",
-                free_dofs: n,
-            })?;
-        let ax = llt.solve(&fx);
-        let bx = llt.solve(&fu);
+        // Flexible flaps: ∫_flap [I_β(φ̈ + β̈) − S_β(v̈ − d_h φ̈)] dx + k_h(β − β_servo) = H_aero,
+        // the aerodynamic hinge moment (as the HingeMoment output) with its η̈ and β̈ terms
+        // moved to the mass side.
+        for (pair, &(sg, f)) in hinge_pairs.iter().enumerate() {
+            let Some(fl) = flexible[f] else { continue };
+            let flap = &model.flaps[f];
+            let st = aero.segments[sg].aero;
+            let (bs, aa) = (st.semichord_m(), st.a());
+            let d_h = bs * (flap.c() - aa);
+            let (hv, hp, len) = self.flap_vectors[sg][f].as_ref().expect("pairs overlap");
+            let (nc, circ) = hinge_coefficients(bs, aa, flap.c(), rho, u);
+            let (ib, row) = (i_fdof(fl), n + fl);
+            let (ib_, sb_) = (flap.inertia_kg_m, flap.static_moment_kg);
+            for k in 0..n {
+                mtot[(row, k)] +=
+                    (ib_ + d_h * sb_) * hp[k] - sb_ * hv[k] - nc[1] * hp[k] - nc[2] * hv[k];
+                fx[(row, i_deta + k)] += nc[0] * hp[k];
+            }
+            mtot[(row, row)] += ib_ * len - len * nc[5];
+            fx[(row, ib)] += len * nc[3];
+            fx[(row, ib + 1)] += len * nc[4];
+            let (terms, _) = hinge_downwash(pair);
+            for (col, w) in terms {
+                fx[(row, col)] += circ * 0.5 * w;
+            }
+            for (lag, (ai, _)) in JONES_WAGNER.iter().enumerate() {
+                fx[(row, i_hinge(pair, lag))] += circ * ai;
+            }
+        }
+        for (f, flap) in model.flaps.iter().enumerate() {
+            if let (Some(fl), Some(k)) = (flexible[f], flap.hinge_stiffness_n_m_rad) {
+                fx[(n + fl, i_fdof(fl))] -= k;
+                fx[(n + fl, i_flap(f))] += k;
+                a[(i_fdof(fl), i_fdof(fl) + 1)] = 1.0;
+            }
+        }
+        // η rows (and β̈ rows of flexible flaps).
+        let (ax, bx) = if nfl == 0 {
+            let llt = mtot
+                .llt(faer::Side::Lower)
+                .map_err(|_| Error::NotPositiveDefinite {
+                    matrix: "structural + apparent mass",
+                    free_dofs: n,
+                })?;
+            (llt.solve(&fx), llt.solve(&fu))
+        } else {
+            let lu = mtot.partial_piv_lu();
+            (lu.solve(&fx), lu.solve(&fu))
+        };
         for i in 0..n {
             a[(i_eta + i, i_deta + i)] = 1.0;
             for j in 0..nx {
@@ -547,6 +614,14 @@ impl<'a> PlantBuilder<'a> {
             }
             for j in 0..nu {
                 b[(i_deta + i, j)] = bx[(i, j)];
+            }
+        }
+        for fl in 0..nfl {
+            for j in 0..nx {
+                a[(i_fdof(fl) + 1, j)] = ax[(n + fl, j)];
+            }
+            for j in 0..nu {
+                b[(i_fdof(fl) + 1, j)] = bx[(n + fl, j)];
             }
         }
         // Outputs.
@@ -571,7 +646,7 @@ impl<'a> PlantBuilder<'a> {
                         }
                     }
                 }
-                PlantOutput::FlapAngle(f) => c[(r, i_flap(*f))] = 1.0,
+                PlantOutput::FlapAngle(f) => c[(r, angle_of(*f))] = 1.0,
                 PlantOutput::HingeMoment(f) => {
                     for (pair, &(sg, pf)) in hinge_pairs.iter().enumerate() {
                         if pf != *f {
@@ -596,9 +671,20 @@ impl<'a> PlantBuilder<'a> {
                             }
                         }
                         let cmd = u_col(&PlantInput::FlapCommand(pf));
-                        c[(r, i_flap(pf))] += len * nc[3];
+                        c[(r, angle_of(pf))] += len * nc[3];
                         add_combo(&mut c, &mut d, r, &rate_of(pf), len * nc[4], cmd);
-                        add_combo(&mut c, &mut d, r, &acc_of(pf), len * nc[5], cmd);
+                        match flexible[pf] {
+                            Some(fl) => {
+                                let row = i_fdof(fl) + 1;
+                                for j in 0..nx {
+                                    c[(r, j)] += len * nc[5] * a[(row, j)];
+                                }
+                                for j in 0..nu {
+                                    d[(r, j)] += len * nc[5] * b[(row, j)];
+                                }
+                            }
+                            None => add_combo(&mut c, &mut d, r, &acc_of(pf), len * nc[5], cmd),
+                        }
                         // Circulatory: circ · (½ r_f + A₁ z₁ + A₂ z₂).
                         let (terms, cmd_w) = hinge_downwash(pair);
                         for (col, w) in terms {
@@ -644,9 +730,10 @@ impl<'a> PlantBuilder<'a> {
             }
         }
         for f in 0..nflap {
-            states.push(format!("flap{}.angle", f + 1));
+            let servo = if flexible[f].is_some() { "servo_" } else { "" };
+            states.push(format!("flap{}.{servo}angle", f + 1));
             if second {
-                states.push(format!("flap{}.rate", f + 1));
+                states.push(format!("flap{}.{servo}rate", f + 1));
             }
         }
         for &(sg, f) in &hinge_pairs {
@@ -657,6 +744,12 @@ impl<'a> PlantBuilder<'a> {
                     f + 1,
                     aero.segments[sg].segment + 1
                 ));
+            }
+        }
+        for (f, fl) in flexible.iter().enumerate() {
+            if fl.is_some() {
+                states.push(format!("flap{}.angle", f + 1));
+                states.push(format!("flap{}.rate", f + 1));
             }
         }
         Ok(StateSpace {

@@ -50,6 +50,11 @@ pub struct FlapSpec {
     /// of the hinge, default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub static_moment: Option<f64>,
+    /// Rotational stiffness between the servo and the flap (N·m/rad, whole flap). Absent: an
+    /// irreversible servo (the flap angle is the servo's). Given: the flap angle is a degree of
+    /// freedom driven through this spring.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hinge_stiffness: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]

@@ -69,6 +69,8 @@ pub struct Flap {
     pub inertia_kg_m: f64,
     /// S_β: static moment about the hinge per unit span (kg·m/m), CG aft of the hinge positive.
     pub static_moment_kg: f64,
+    /// Servo-to-flap spring (N·m/rad); `None` for an irreversible servo.
+    pub hinge_stiffness_n_m_rad: Option<f64>,
 }
 
 impl Flap {
@@ -315,12 +317,24 @@ impl Model {
                 &format!("{p}.static_moment"),
                 "kg·m/m",
             )?;
+            let hinge_stiffness = f
+                .hinge_stiffness
+                .map(|k| positive(k, &format!("{p}.hinge_stiffness"), "N·m/rad"))
+                .transpose()?;
+            if hinge_stiffness.is_some() && inertia <= 0.0 {
+                return Err(InputError::new(
+                    format!("{p}.inertia"),
+                    "a flap on a hinge spring is a degree of freedom and needs inertia > 0 (kg·m²/m)",
+                )
+                .hint("give the flap's inertia about the hinge, or drop hinge_stiffness for an irreversible servo"));
+            }
             flaps.push(Flap {
                 start_m: f.start,
                 end_m: f.end.min(span),
                 hinge: f.hinge,
                 inertia_kg_m: inertia,
                 static_moment_kg: static_moment,
+                hinge_stiffness_n_m_rad: hinge_stiffness,
             });
         }
         let actuator = match &case.actuator {

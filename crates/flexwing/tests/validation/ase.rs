@@ -602,3 +602,124 @@ fn flap_inertia_loads_the_wing_in_vacuum() {
     let worst = h0.h[0][0].iter().map(|h| h.norm()).fold(0.0, f64::max);
     assert!(worst < 1e-12, "{worst:e}"); // LU round-off only
 }
+
+/// A flap on a hinge spring in vacuum: with ρ = 0 and no structural damping the wing + flap
+/// system is conservative, M_aug q̈ + K_aug q = 0 with q = [η; β], M_aug = [I, m; mᵀ, I_β ℓ],
+/// K_aug = diag(Ω², k_h), m = (I_β + d_h S_β)∫N_φᵀΦ − S_β∫N_vᵀΦ (Lagrange's equations, as in
+/// `flap_inertia_loads_the_wing_in_vacuum`, built here from consistent load vectors). The plant's
+/// undamped poles must be ±i√λ of that pencil, to 1e-8.
+#[test]
+fn flexible_flap_in_vacuum_matches_the_coupled_pencil() {
+    use flexwing::assembly::Dof;
+    let (mut model, s, modes, _) = goland();
+    let c = Mat::<f64>::zeros(s.len(), s.len());
+    let (i_b, s_b, k_h) = (0.8, 1.5, 2.0e4);
+    model.flaps[0].inertia_kg_m = i_b;
+    model.flaps[0].static_moment_kg = s_b;
+    model.flaps[0].hinge_stiffness_n_m_rad = Some(k_h);
+    let ss = plant(&model, &s, &modes, &c, 120.0, 0.0, &[], &[]).unwrap();
+    assert!(ss.states.contains(&"flap1.angle".to_string()));
+    assert!(ss.states.contains(&"flap1.servo_angle".to_string()));
+    let d_h = (0.8 - 0.33) * 1.8288;
+    let (mut fv, mut fp) = (vec![0.0; s.len()], vec![0.0; s.len()]);
+    let mut len = 0.0;
+    for e in 15..20 {
+        let l = model.elements[e].length_m;
+        len += l;
+        let nv = [l / 2.0, l * l / 12.0, l / 2.0, -l * l / 12.0];
+        let dofs = [
+            (e, Dof::V),
+            (e, Dof::Theta),
+            (e + 1, Dof::V),
+            (e + 1, Dof::Theta),
+        ];
+        for (k, (node, dof)) in dofs.iter().enumerate() {
+            if let Some(q) = s.dofs.eq(*node, *dof) {
+                fv[q] += nv[k];
+            }
+        }
+        for node in [e, e + 1] {
+            if let Some(q) = s.dofs.eq(node, Dof::Phi) {
+                fp[q] += l / 2.0;
+            }
+        }
+    }
+    let phi = modes.shapes();
+    let n = modes.len();
+    let m_cpl: Vec<f64> = (0..n)
+        .map(|k| {
+            (0..s.len())
+                .map(|q| phi[(q, k)] * ((i_b + d_h * s_b) * fp[q] - s_b * fv[q]))
+                .sum()
+        })
+        .collect();
+    let mut maug = Mat::<f64>::identity(n + 1, n + 1);
+    for k in 0..n {
+        maug[(k, n)] = m_cpl[k];
+        maug[(n, k)] = m_cpl[k];
+    }
+    maug[(n, n)] = i_b * len;
+    // Reduce with the Cholesky factor of M_aug: L⁻¹ K L⁻ᵀ.
+    let l = maug
+        .llt(flexwing::faer::Side::Lower)
+        .unwrap()
+        .L()
+        .to_owned();
+    let mut kk = Mat::<f64>::zeros(n + 1, n + 1);
+    for k in 0..n {
+        kk[(k, k)] = modes.omega_rad_s[k].powi(2);
+    }
+    kk[(n, n)] = k_h;
+    let mut x = kk.clone();
+    l.solve_lower_triangular_in_place(x.as_mut());
+    let mut y = x.transpose().to_owned();
+    l.solve_lower_triangular_in_place(y.as_mut());
+    let lam = y.self_adjoint_eigen(flexwing::faer::Side::Lower).unwrap();
+    let mut want: Vec<f64> = (0..n + 1).map(|i| lam.S()[i].sqrt()).collect();
+    want.sort_by(f64::total_cmp);
+    let mut got: Vec<f64> = ss
+        .poles()
+        .unwrap()
+        .into_iter()
+        .filter(|p| p.im > 0.0 && p.re.abs() < 1e-6 * p.im)
+        .map(|p| p.im)
+        .collect();
+    got.sort_by(f64::total_cmp);
+    assert_eq!(got.len(), n + 1, "{got:?}");
+    for (g, w) in got.iter().zip(&want) {
+        assert!((g / w - 1.0).abs() < 1e-8, "{g} vs {w}");
+    }
+}
+
+/// A very stiff hinge spring gives back the irreversible servo: the flap-command → tip response
+/// of the flexible-flap plant at U = 100 m/s, sea level, equals the rigid one to 1e-5 below
+/// 100 rad/s (the flap mode is at √(k_h/(I_β ℓ)) ≈ 9·10⁴ rad/s, deviations ~ (ω/ω_β)²).
+#[test]
+fn stiff_hinge_spring_is_the_irreversible_servo() {
+    let (mut model, s, modes, c) = goland();
+    model.flaps[0].inertia_kg_m = 0.8;
+    model.flaps[0].static_moment_kg = 1.5;
+    let inp = [PlantInput::FlapCommand(0)];
+    let out = [
+        PlantOutput::parse("tip.v", &model, &s).unwrap(),
+        PlantOutput::HingeMoment(0),
+    ];
+    let omega = [2.0, 20.0, 50.0, 100.0];
+    let rigid = plant(&model, &s, &modes, &c, 100.0, 1.225, &inp, &out).unwrap();
+    model.flaps[0].hinge_stiffness_n_m_rad = Some(1e10);
+    let flex = plant(&model, &s, &modes, &c, 100.0, 1.225, &inp, &out).unwrap();
+    let (hr, hf) = (
+        flexwing::frequency::from_state_space(&rigid, &omega).unwrap(),
+        flexwing::frequency::from_state_space(&flex, &omega).unwrap(),
+    );
+    for o in 0..2 {
+        for k in 0..omega.len() {
+            let (a, b) = (hr.h[o][0][k], hf.h[o][0][k]);
+            assert!(
+                (a - b).norm() <= 1e-5 * a.norm(),
+                "output {o}, ω = {}: {a} vs {b}",
+                omega[k]
+            );
+        }
+    }
+}
