@@ -538,29 +538,11 @@ fn flap_inertia_loads_the_wing_in_vacuum() {
     let out = [PlantOutput::parse("tip.v", &model, &s).unwrap()];
     let ss = plant(&model, &s, &modes, &c, 120.0, 0.0, &inp, &out).unwrap();
     // Independent generalized force of a unit β̈.
-    let chord = 1.8288;
-    let d_h = (0.8 - 0.33) * chord;
-    let mut f = vec![0.0; s.len()];
-    for e in 15..20 {
-        let l = model.elements[e].length_m;
-        let nv = [l / 2.0, l * l / 12.0, l / 2.0, -l * l / 12.0];
-        let dofs = [
-            (e, Dof::V),
-            (e, Dof::Theta),
-            (e + 1, Dof::V),
-            (e + 1, Dof::Theta),
-        ];
-        for (k, (node, dof)) in dofs.iter().enumerate() {
-            if let Some(q) = s.dofs.eq(*node, *dof) {
-                f[q] += s_b * nv[k];
-            }
-        }
-        for node in [e, e + 1] {
-            if let Some(q) = s.dofs.eq(node, Dof::Phi) {
-                f[q] -= (i_b + d_h * s_b) * l / 2.0;
-            }
-        }
-    }
+    let d_h = (0.8 - 0.33) * 1.8288;
+    let (fv, fp, _) = goland_flap_load_vectors(&model, &s);
+    let f: Vec<f64> = (0..s.len())
+        .map(|q| s_b * fv[q] - (i_b + d_h * s_b) * fp[q])
+        .collect();
     let phi = modes.shapes();
     let n = modes.len();
     let fm: Vec<f64> = (0..n)
@@ -610,7 +592,6 @@ fn flap_inertia_loads_the_wing_in_vacuum() {
 /// undamped poles must be ±i√λ of that pencil, to 1e-8.
 #[test]
 fn flexible_flap_in_vacuum_matches_the_coupled_pencil() {
-    use flexwing::assembly::Dof;
     let (mut model, s, modes, _) = goland();
     let c = Mat::<f64>::zeros(s.len(), s.len());
     let (i_b, s_b, k_h) = (0.8, 1.5, 2.0e4);
@@ -621,29 +602,7 @@ fn flexible_flap_in_vacuum_matches_the_coupled_pencil() {
     assert!(ss.states.contains(&"flap1.angle".to_string()));
     assert!(ss.states.contains(&"flap1.servo_angle".to_string()));
     let d_h = (0.8 - 0.33) * 1.8288;
-    let (mut fv, mut fp) = (vec![0.0; s.len()], vec![0.0; s.len()]);
-    let mut len = 0.0;
-    for e in 15..20 {
-        let l = model.elements[e].length_m;
-        len += l;
-        let nv = [l / 2.0, l * l / 12.0, l / 2.0, -l * l / 12.0];
-        let dofs = [
-            (e, Dof::V),
-            (e, Dof::Theta),
-            (e + 1, Dof::V),
-            (e + 1, Dof::Theta),
-        ];
-        for (k, (node, dof)) in dofs.iter().enumerate() {
-            if let Some(q) = s.dofs.eq(*node, *dof) {
-                fv[q] += nv[k];
-            }
-        }
-        for node in [e, e + 1] {
-            if let Some(q) = s.dofs.eq(node, Dof::Phi) {
-                fp[q] += l / 2.0;
-            }
-        }
-    }
+    let (fv, fp, len) = goland_flap_load_vectors(&model, &s);
     let phi = modes.shapes();
     let n = modes.len();
     let m_cpl: Vec<f64> = (0..n)
@@ -722,4 +681,38 @@ fn stiff_hinge_spring_is_the_irreversible_servo() {
             );
         }
     }
+}
+
+/// Consistent load vectors of a uniform unit line load over the Goland flap (elements 15–19,
+/// 4.572–6.096 m): ∫N_vᵀ = [L/2, L²/12, L/2, −L²/12] and ∫N_φᵀ = [L/2, L/2] per element, and the
+/// flap length.
+fn goland_flap_load_vectors(
+    model: &Model,
+    s: &flexwing::assembly::Structure,
+) -> (Vec<f64>, Vec<f64>, f64) {
+    use flexwing::assembly::Dof;
+    let (mut fv, mut fp) = (vec![0.0; s.len()], vec![0.0; s.len()]);
+    let mut len = 0.0;
+    for e in 15..20 {
+        let l = model.elements[e].length_m;
+        len += l;
+        let nv = [l / 2.0, l * l / 12.0, l / 2.0, -l * l / 12.0];
+        let dofs = [
+            (e, Dof::V),
+            (e, Dof::Theta),
+            (e + 1, Dof::V),
+            (e + 1, Dof::Theta),
+        ];
+        for (k, (node, dof)) in dofs.iter().enumerate() {
+            if let Some(q) = s.dofs.eq(*node, *dof) {
+                fv[q] += nv[k];
+            }
+        }
+        for node in [e, e + 1] {
+            if let Some(q) = s.dofs.eq(node, Dof::Phi) {
+                fp[q] += l / 2.0;
+            }
+        }
+    }
+    (fv, fp, len)
 }

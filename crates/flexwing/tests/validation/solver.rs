@@ -1,12 +1,12 @@
 //! Solver properties (residual evidence, not validation against a reference): symmetric M and K,
 //! Φᵀ M Φ = I, ‖Kφ − ω²Mφ‖ ≤ 1e-8·‖K‖·‖φ‖, on models of several sizes with and without offsets.
-//! The K-reduction is exact for the low modes; the highest modes of a fine mesh lose accuracy
-//! like ε·(ω/ω₁)² (they are far from converged in the mesh anyway), so every mode is checked up
-//! to 60 DoFs (the CLI's "all modes" limit) and the lowest 20 beyond.
+//! The dense reduction by the exact flexibility is exact for the low modes; the highest modes of a
+//! fine mesh lose accuracy like ε·(ω/ω₁)² (they are far from converged in the mesh anyway), so
+//! every mode is checked up to 60 DoFs (the CLI's "all modes" limit) and the lowest 20 beyond.
 
 use flexwing::assembly::assemble;
 use flexwing::modal;
-use flexwing::model::{Case, Model, NodeSpec, PointMassSpec, SegmentSpec};
+use flexwing::model::Model;
 
 fn models() -> Vec<Model> {
     let mut out = vec![
@@ -14,38 +14,7 @@ fn models() -> Vec<Model> {
         Model::load(&super::example("goland_wing.toml")).unwrap(),
     ];
     // Two segments with different properties, an offset and a tip store.
-    let case = Case {
-        segments: vec![
-            SegmentSpec {
-                length: 2.0,
-                elements: 30,
-                ei: Some(4e5),
-                gj: Some(2e5),
-                m: Some(12.0),
-                j: Some(0.6),
-                cg_offset: Some(0.05),
-                ..Default::default()
-            },
-            SegmentSpec {
-                length: 1.5,
-                elements: 45,
-                ei: Some(1e5),
-                gj: Some(5e4),
-                m: Some(6.0),
-                j: Some(0.2),
-                cg_offset: Some(-0.02),
-                ..Default::default()
-            },
-        ],
-        point_masses: vec![PointMassSpec {
-            node: NodeSpec::Name("tip".into()),
-            mass: 3.0,
-            inertia: 0.05,
-            offset: 0.1,
-        }],
-        ..Default::default()
-    };
-    out.push(Model::from_case(&case).unwrap());
+    out.push(super::two_segments(1, false));
     out
 }
 
