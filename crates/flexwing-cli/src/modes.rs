@@ -30,7 +30,7 @@ pub struct Args {
     /// (sparse Cholesky/LU of K − σM) or auto (statics when σ = 0).
     #[arg(long, value_enum, default_value_t = InverseArg::Auto)]
     inverse: InverseArg,
-    /// Lanczos shift as a frequency (Hz): the modes nearest above it converge first.
+    /// Lanczos shift as a frequency (Hz): returns the lowest modes above it (a sparse LU of K − σM).
     #[arg(long, value_name = "HZ", default_value_t = 0.0)]
     shift_hz: f64,
     /// Lanczos convergence: relative residual of each pair in the inverse problem.

@@ -117,10 +117,12 @@ pub(super) fn pairs(
     let sigma = opts.shift_rad2_s2;
     if inverse == InverseOperator::Statics && sigma != 0.0 {
         return Err(InputError::new(
-            "--shift",
-            format!("the statics operator is K⁻¹ (σ = 0); σ = {sigma} needs a factorization"),
+            "--shift-hz",
+            format!(
+                "the statics operator is K⁻¹ (σ = 0); σ = {sigma} rad²/s² needs a factorization"
+            ),
         )
-        .hint("drop --inverse statics, or use --shift 0")
+        .hint("drop --inverse statics, or use --shift-hz 0")
         .into());
     }
     let m = s.mass_band();
