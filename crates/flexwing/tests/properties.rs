@@ -1,6 +1,8 @@
 //! Property tests of the model builder (proptest): any valid random case — several segments with
 //! their own properties and CG offsets, point masses, either support — assembles to symmetric K
-//! and M, a positive-definite M, and positive, ascending natural frequencies with small residuals.
+//! and M, a positive-definite M, and positive, ascending natural frequencies with small residuals;
+//! its statics flexibility inverts the assembled K, and the Lanczos path gives the dense path's
+//! lowest frequencies.
 
 use flexwing::assembly::assemble;
 use flexwing::modal;
@@ -82,6 +84,41 @@ proptest! {
         prop_assert!(modes.omega_rad_s.windows(2).all(|w| w[0] <= w[1]));
         for r in &modes.residuals {
             prop_assert!(*r < 1e-8, "residual {}", r);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// K·F = I (F applied by statics), to ε·cond; and the Lanczos path (statics operator) gives
+    /// the dense path's lowest three frequencies to 1e-9 relative.
+    #[test]
+    fn flexibility_inverts_k_and_lanczos_matches_dense(c in case()) {
+        use flexwing::modal::{InverseOperator, ModalOptions, Solver};
+        let model = Model::from_case(&c).expect("valid by construction");
+        let s = assemble(&model);
+        let n = s.len();
+        let mut f = flexwing::faer::Mat::<f64>::identity(n, n);
+        s.flexibility().solve_in_place(f.as_mut());
+        let kf = s.stiffness() * &f;
+        // Relative to the scale of K·F's entries: the penalty spring and wide stiffness ranges
+        // make cond(K) large, so the bound is ε·cond(K) with cond estimated by ‖K‖·‖F‖.
+        let norm = |a: &flexwing::faer::Mat<f64>| (0..n).map(|i| (0..n).map(|j| a[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+        let cond = norm(&s.stiffness().to_owned()) * norm(&f);
+        let err = (0..n).flat_map(|i| (0..n).map(move |j| (i, j)))
+            .map(|(i, j)| (kf[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs())
+            .fold(0.0, f64::max);
+        prop_assert!(err <= 1e-13 * cond.max(1.0), "|KF − I| = {:e}, cond {:e}", err, cond);
+        let count = modal::available(&s).min(3);
+        prop_assume!(s.len() >= count + 3);
+        let dense = modal::solve_with(&s, Some(count), &ModalOptions { solver: Solver::Dense, ..Default::default() }).unwrap();
+        let lanczos = modal::solve_with(&s, Some(count), &ModalOptions {
+            solver: Solver::Lanczos, inverse: InverseOperator::Statics, ..Default::default()
+        }).unwrap();
+        for i in 0..count {
+            let rel = (lanczos.omega_rad_s[i] / dense.omega_rad_s[i] - 1.0).abs();
+            prop_assert!(rel < 1e-9, "mode {}: {:e}", i + 1, rel);
         }
     }
 }
