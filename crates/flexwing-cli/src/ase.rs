@@ -135,7 +135,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         .filter(|p| p.im > 0.0)
         .max_by(|x, y| x.re.total_cmp(&y.re));
     println!(
-        "{} at U = {} m/s, ρ = {rho:.4} kg/m³: {} states ({} modes, {} aerodynamic lags, {} actuator), {} inputs ({}), {} outputs ({}){} -> {}",
+        "{} at U = {} m/s, ρ = {rho:.4} kg/m³: {} states ({} modes, {} aerodynamic lags, {} flap and actuator), {} -> {}",
         model.title,
         a.speed,
         ss.n_states(),
@@ -145,15 +145,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             .filter(|s| s.contains("lag") || s.starts_with("roger"))
             .count(),
         ss.states.iter().filter(|s| s.starts_with("flap")).count(),
-        ss.inputs.len(),
-        ss.inputs.join(", "),
-        ss.outputs.len(),
-        ss.outputs.join(", "),
-        if ss.dt > 0.0 {
-            format!(", discrete dt = {} s", ss.dt)
-        } else {
-            String::new()
-        },
+        ss.channel_summary(),
         a.out.display()
     );
     match least {

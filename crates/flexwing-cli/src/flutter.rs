@@ -1,7 +1,9 @@
 use std::path::PathBuf;
 
-use flexwing::aero::{AeroModel, Branch, FlutterPoint, FlutterProblem, Theory, divergence_speed};
-use flexwing::assembly::{DampingMatrix, assemble, damping_matrix};
+use flexwing::aero::{
+    AeroModel, Branch, Divergence, FlutterPoint, FlutterProblem, Theory, modal_structural_damping,
+};
+use flexwing::assembly::{assemble, damping_matrix};
 use flexwing::model::isa_density;
 use flexwing::{Error, InputError, io::Table, modal, plot};
 use serde_json::json;
@@ -255,12 +257,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         .hint("give chord and elastic_axis on the segments, e.g. examples/goland_wing.toml")
         .into());
     }
-    let flight = model.flight.unwrap_or(flexwing::model::Flight {
-        density_kg_m3: 1.225,
-        speed_min_m_s: 10.0,
-        speed_max_m_s: 300.0,
-        speed_count: 100,
-    });
+    let flight = model.flight.unwrap_or_default();
     let rho = match (a.density, a.altitude) {
         (Some(r), _) if r >= 0.0 && r.is_finite() => r,
         (Some(r), _) => {
@@ -313,17 +310,11 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let aero = AeroModel::new(&model, &s, modes.shapes(), theory)
         .expect("checked: the case has aerodynamic segments");
     let damping_phys = damping_matrix(&s, &model.damping)?;
-    let (damping, g) = match &damping_phys {
-        DampingMatrix::Viscous(c) => (modes.shapes().transpose() * c * modes.shapes(), 0.0),
-        DampingMatrix::Hysteretic { g } => (flexwing::faer::Mat::zeros(n, n), *g),
-    };
+    let (damping, g) = modal_structural_damping(&damping_phys, &modes);
     if a.method == MethodArg::Statespace {
         damping_phys.viscous("the state-space flutter method")?;
     }
-    let identity = flexwing::faer::Mat::<f64>::identity(s.len(), s.len());
-    let phys = AeroModel::new(&model, &s, identity.as_ref(), Theory::Steady)
-        .expect("aerodynamic segments");
-    let stiffness = s.stiffness().to_owned();
+    let statics = Divergence::new(&model, &s).expect("aerodynamic segments");
     let (u_lo, u_hi) = (speeds[0], *speeds.last().unwrap());
     // One flutter and divergence analysis at density ρ.
     let analyse = |rho: f64| -> Result<Analysis, Error> {
@@ -356,7 +347,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 )
             }
         };
-        let divergence = divergence_speed(&phys, &stiffness, rho)?;
+        let divergence = statics.speed(rho)?;
         Ok(Analysis {
             rho,
             poles,

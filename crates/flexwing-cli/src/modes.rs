@@ -98,7 +98,6 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let count = a
         .count
         .unwrap_or(if avail <= 60 { avail } else { 10.min(avail) });
-    let path = modal_opts.path(&s, count.min(avail));
     let spin = if s.len() > 2000 {
         Some(crate::common::spinner(
             opts,
@@ -151,7 +150,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "title": model.title,
             "dof_count": avail,
             "element_count": model.elements.len(),
-            "solver": path.describe(),
+            "solver": modes.solver.describe(),
             "solve_seconds": seconds,
             "warning": warning,
             "modes": list,
@@ -167,7 +166,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         println!(
             "{} modes by {} in {seconds:.3} s",
             modes.len(),
-            path.describe()
+            modes.solver.describe()
         );
         println!(
             "{:>5}  {:<5} {:<8} {:>12} {:>10} {:>8} {:>8} {:>9} {:>9}",

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use flexwing::aero::{AeroModel, FlutterProblem, Theory, divergence_speed};
+use flexwing::aero::{AeroModel, Divergence, FlutterProblem, Theory, modal_structural_damping};
 use flexwing::assembly::{assemble, channels, damping_matrix};
 use flexwing::io::{Table, write_atomic};
 use flexwing::model::Model;
@@ -286,42 +286,25 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
 
     if model.segments.iter().any(|s| s.aero.is_some()) {
         page.heading("Flutter");
-        let flight = model.flight.unwrap_or(flexwing::model::Flight {
-            density_kg_m3: 1.225,
-            speed_min_m_s: 10.0,
-            speed_max_m_s: 300.0,
-            speed_count: 100,
-        });
+        let flight = model.flight.unwrap_or_default();
         let n = avail.min(10);
         let fm = modal::solve(&s, Some(n))?;
         let aero = AeroModel::new(&model, &s, fm.shapes(), Theory::Unsteady)
             .expect("aerodynamic segments");
-        let cs = match damping_matrix(&s, &model.damping)? {
-            flexwing::assembly::DampingMatrix::Viscous(c) => {
-                fm.shapes().transpose() * &c * fm.shapes()
-            }
-            _ => flexwing::faer::Mat::zeros(n, n),
-        };
+        let (cs, g) = modal_structural_damping(&damping_matrix(&s, &model.damping)?, &fm);
         let rho = flight.density_kg_m3;
         let problem = FlutterProblem {
             aero: &aero,
             modes: &fm,
             damping: cs,
-            g: 0.0,
+            g,
             rho,
         };
-        let speeds: Vec<f64> = (0..flight.speed_count)
-            .map(|i| {
-                flight.speed_min_m_s
-                    + (flight.speed_max_m_s - flight.speed_min_m_s) * i as f64
-                        / (flight.speed_count - 1) as f64
-            })
-            .collect();
+        let speeds = flight.speeds_m_s();
         let (branches, points) = problem.pk(&speeds, 1e-3)?;
-        let identity = flexwing::faer::Mat::<f64>::identity(s.len(), s.len());
-        let phys = AeroModel::new(&model, &s, identity.as_ref(), Theory::Steady)
-            .expect("aerodynamic segments");
-        let div = divergence_speed(&phys, &s.stiffness().to_owned(), rho)?;
+        let div = Divergence::new(&model, &s)
+            .expect("aerodynamic segments")
+            .speed(rho)?;
         let mut t = Table::new(&["kind", "speed_m_s", "omega_rad_s", "f_hz", "k", "branch"]);
         for f in &points {
             t.push(vec![

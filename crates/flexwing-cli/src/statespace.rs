@@ -58,18 +58,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     }
     io::write_state_space(&ss, &a.out, opts.force)?;
     println!(
-        "{}: {} states, {} inputs ({}), {} outputs ({}){} -> {}",
+        "{}: {} states, {} -> {}",
         p.model.title,
         ss.n_states(),
-        ss.inputs.len(),
-        ss.inputs.join(", "),
-        ss.outputs.len(),
-        ss.outputs.join(", "),
-        if ss.dt > 0.0 {
-            format!(", discrete dt = {} s", ss.dt)
-        } else {
-            String::new()
-        },
+        ss.channel_summary(),
         a.out.display()
     );
     Ok(())

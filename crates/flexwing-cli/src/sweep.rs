@@ -111,12 +111,13 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
             })
             .collect()
     };
-    // Fail fast on a path that names no field or an analysis the case cannot run.
+    // Fail fast on a path that names no field or an analysis the case cannot run: point 0 is
+    // analysed first, and its results are kept for its row.
     let first = pts
         .first()
         .ok_or_else(|| InputError::new("--samples", "the design has no points"))?;
     let probe = overrides::model_from_table(&table, &text, a.case.as_deref(), &at(first))?;
-    analysis.evaluate(&probe)?;
+    let first_values = analysis.evaluate(&probe)?;
     let mut header = vec!["point".to_string()];
     header.extend(axes.iter().map(|ax| ax.path.clone()));
     header.extend(analysis.columns());
@@ -144,9 +145,12 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         todo.par_iter().try_for_each(|&p| {
             let mut row = vec![p.to_string()];
             row.extend(pts[p].iter().map(|v| v.to_string()));
-            let outcome =
+            let outcome = if p == 0 {
+                Ok(first_values.clone())
+            } else {
                 overrides::model_from_table(&table, &text, a.case.as_deref(), &at(&pts[p]))
-                    .and_then(|m| analysis.evaluate(&m));
+                    .and_then(|m| analysis.evaluate(&m))
+            };
             match outcome {
                 Ok(values) => {
                     row.extend(values.iter().map(|v| field(v)));

@@ -8,8 +8,8 @@
 //!
 //! VALUES: `V` (fixed), `A:B:N` (N values from A to B), `A:B:N:log` (geometric), `V1,V2,…`.
 
-use crate::aero::{AeroModel, FlutterProblem, Theory, divergence_speed};
-use crate::assembly::{DampingMatrix, assemble, damping_matrix};
+use crate::aero::{AeroModel, Divergence, FlutterProblem, Theory, modal_structural_damping};
+use crate::assembly::{assemble, damping_matrix};
 use crate::error::{Error, InputError};
 use crate::modal;
 use crate::model::Model;
@@ -242,10 +242,8 @@ impl Analysis {
                     AeroModel::new(model, &s, m.shapes(), Theory::Unsteady).ok_or_else(|| {
                         InputError::new("segment.chord", "the case has no aerodynamic data")
                     })?;
-                let (damping, g) = match damping_matrix(&s, &model.damping)? {
-                    DampingMatrix::Viscous(c) => (m.shapes().transpose() * &c * m.shapes(), 0.0),
-                    DampingMatrix::Hysteretic { g } => (faer::Mat::zeros(n, n), g),
-                };
+                let (damping, g) =
+                    modal_structural_damping(&damping_matrix(&s, &model.damping)?, &m);
                 let problem = FlutterProblem {
                     aero: &aero,
                     modes: &m,
@@ -253,19 +251,10 @@ impl Analysis {
                     g,
                     rho: flight.density_kg_m3,
                 };
-                let count = flight.speed_count.max(2);
-                let speeds: Vec<f64> = (0..count)
-                    .map(|i| {
-                        flight.speed_min_m_s
-                            + (flight.speed_max_m_s - flight.speed_min_m_s) * i as f64
-                                / (count - 1) as f64
-                    })
-                    .collect();
-                let (_, points) = problem.pk(&speeds, 1e-3)?;
-                let identity = faer::Mat::<f64>::identity(s.len(), s.len());
-                let phys = AeroModel::new(model, &s, identity.as_ref(), Theory::Steady)
-                    .expect("checked above: aerodynamic segments");
-                let div = divergence_speed(&phys, &s.stiffness().to_owned(), flight.density_kg_m3)?;
+                let (_, points) = problem.pk(&flight.speeds_m_s(), 1e-3)?;
+                let div = Divergence::new(model, &s)
+                    .expect("checked above: aerodynamic segments")
+                    .speed(flight.density_kg_m3)?;
                 let first = points.first();
                 Ok(vec![
                     first.map_or(String::new(), |p| p.speed_m_s.to_string()),

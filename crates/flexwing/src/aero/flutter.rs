@@ -20,8 +20,11 @@
 use faer::{Mat, c64};
 
 use super::strip::AeroModel;
+use super::theodorsen::Theory;
+use crate::assembly::{DampingMatrix, Structure};
 use crate::error::Error;
 use crate::modal::Modes;
+use crate::model::Model;
 
 /// Largest change of ζ between neighbouring speeds that still counts as one continuous branch
 /// at a flutter crossing.
@@ -500,30 +503,57 @@ impl FlutterProblem<'_> {
     }
 }
 
-/// Divergence speed (m/s) from the static aeroelastic eigenproblem in physical coordinates:
-/// `aero` built on the identity basis, `k` the structural stiffness. `None` when no real
-/// positive eigenvalue exists (no divergence).
-pub fn divergence_speed(aero: &AeroModel, k: &Mat<f64>, rho: f64) -> Result<Option<f64>, Error> {
-    if rho <= 0.0 {
-        return Ok(None);
+/// Modal structural damping for the flutter problem: Φᵀ C Φ of a viscous C (g = 0), or zeros
+/// and the hysteretic g.
+pub fn modal_structural_damping(damping: &DampingMatrix, modes: &Modes) -> (Mat<f64>, f64) {
+    match damping {
+        DampingMatrix::Viscous(c) => (modes.shapes().transpose() * c * modes.shapes(), 0.0),
+        DampingMatrix::Hysteretic { g } => (Mat::zeros(modes.len(), modes.len()), *g),
     }
-    use faer::linalg::solvers::Solve;
-    let ks = aero.static_stiffness_per_rho_u2();
-    let n = k.nrows();
-    let lu = k.partial_piv_lu();
-    let neg = Mat::from_fn(n, n, |i, j| -ks[(i, j)]);
-    let m = lu.solve(&neg);
-    let ev = m.eigenvalues().map_err(|_| Error::NoConvergence {
-        what: "divergence eigenvalues".into(),
-    })?;
-    let mu = ev
-        .iter()
-        .filter(|l| l.re > 0.0 && l.im.abs() <= 1e-9 * l.re)
-        .map(|l| l.re)
-        .fold(0.0, f64::max);
-    Ok(if mu > 0.0 {
-        Some(1.0 / (rho * mu).sqrt())
-    } else {
-        None
-    })
+}
+
+/// Static aeroelastic divergence of a wing: the strip operator's aerodynamic stiffness in
+/// physical coordinates (the identity basis) against the structural K, built once for any
+/// number of densities.
+pub struct Divergence {
+    aero: AeroModel,
+    k: Mat<f64>,
+}
+
+impl Divergence {
+    /// `None` when the case has no aerodynamic data.
+    pub fn new(model: &Model, s: &Structure) -> Option<Divergence> {
+        let identity = Mat::<f64>::identity(s.len(), s.len());
+        let aero = AeroModel::new(model, s, identity.as_ref(), Theory::Steady)?;
+        Some(Divergence {
+            aero,
+            k: s.stiffness().to_owned(),
+        })
+    }
+    /// Divergence speed (m/s) at density ρ from the static eigenproblem
+    /// (K + ρU² K_a) q = 0; `None` when no real positive eigenvalue exists (no divergence).
+    pub fn speed(&self, rho: f64) -> Result<Option<f64>, Error> {
+        if rho <= 0.0 {
+            return Ok(None);
+        }
+        use faer::linalg::solvers::Solve;
+        let ks = self.aero.static_stiffness_per_rho_u2();
+        let n = self.k.nrows();
+        let lu = self.k.partial_piv_lu();
+        let neg = Mat::from_fn(n, n, |i, j| -ks[(i, j)]);
+        let m = lu.solve(&neg);
+        let ev = m.eigenvalues().map_err(|_| Error::NoConvergence {
+            what: "divergence eigenvalues".into(),
+        })?;
+        let mu = ev
+            .iter()
+            .filter(|l| l.re > 0.0 && l.im.abs() <= 1e-9 * l.re)
+            .map(|l| l.re)
+            .fold(0.0, f64::max);
+        Ok(if mu > 0.0 {
+            Some(1.0 / (rho * mu).sqrt())
+        } else {
+            None
+        })
+    }
 }

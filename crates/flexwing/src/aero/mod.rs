@@ -11,6 +11,8 @@ pub mod strip;
 pub mod theodorsen;
 
 pub use ase::{PlantInput, PlantOutput, default_channels, plant, statespace_flutter};
-pub use flutter::{Branch, FlutterPoint, FlutterProblem, Method, divergence_speed};
+pub use flutter::{
+    Branch, Divergence, FlutterPoint, FlutterProblem, Method, modal_structural_damping,
+};
 pub use strip::AeroModel;
 pub use theodorsen::{Theory, theodorsen};

@@ -8,84 +8,69 @@
 //! finite-element solution K⁻¹f — in exact arithmetic. In floating point it is far better: its sums
 //! lose ~ε per element, while any factorization of the assembled K carries a backward error
 //! ~ε‖K‖ that, relative to the lowest eigenvalues, grows like cond(K) ~ N⁴ (DEPENDENCIES.md,
-//! gotcha 5: at 10⁶ elements the Cholesky of K fails). O(N) per right-hand side, no storage beyond
-//! the element properties.
+//! gotcha 5: at 10⁶ elements the Cholesky of K fails). O(N) per right-hand side; nothing stored of
+//! its own (a view of the structure's mesh runs and DoF map).
 //!
 //! With the paper's penalty clamp the root node sits on three springs k_p (v, θ, φ); its motion is
 //! the spring compliance times the total reactions, and the cantilever part rides on it.
 
 use faer::MatMut;
 
-use super::{Dof, DofMap};
-use crate::model::Model;
+use super::{Dof, DofMap, MeshRun};
 
-/// The exact flexibility of a cantilever (or of the penalty-supported beam).
-#[derive(Debug, Clone)]
-pub struct Flexibility {
-    /// Per element: length (m), 1/EI (1/(N·m²)), 1/GJ.
-    elements: Vec<[f64; 3]>,
-    /// Equation of each (node, dof), `usize::MAX` where eliminated.
-    eqs: Vec<[usize; 3]>,
+/// The exact flexibility of a cantilever (or of the penalty-supported beam): a view of the
+/// structure's mesh runs and DoF map, nothing stored of its own.
+#[derive(Debug, Clone, Copy)]
+pub struct Flexibility<'a> {
+    pub(super) runs: &'a [MeshRun],
+    pub(super) dofs: &'a DofMap,
     /// Penalty spring on each root DoF (N/m, N·m/rad); `None` for an eliminated clamp.
-    root_spring: Option<f64>,
+    pub(super) root_spring: Option<f64>,
 }
 
-const NONE: usize = usize::MAX;
-
-impl Flexibility {
-    pub(super) fn new(model: &Model, dofs: &DofMap, root_spring: Option<f64>) -> Flexibility {
-        let elements = model
-            .elements
-            .iter()
-            .map(|e| [e.length_m, 1.0 / e.props.ei, 1.0 / e.props.gj])
-            .collect();
-        let eqs = (0..dofs.node_count())
-            .map(|a| Dof::ALL.map(|d| dofs.eq(a, d).unwrap_or(NONE)))
-            .collect();
-        Flexibility {
-            elements,
-            eqs,
-            root_spring,
-        }
+impl Flexibility<'_> {
+    /// Per element, root to tip: length (m), 1/EI, 1/GJ.
+    fn elements(&self) -> impl DoubleEndedIterator<Item = [f64; 3]> + '_ {
+        self.runs.iter().flat_map(|r| {
+            std::iter::repeat_n([r.element_length_m, 1.0 / r.ei, 1.0 / r.gj], r.elements)
+        })
     }
 
     /// Overwrites each column of `x` (nodal loads over the equations) by K⁻¹ times it.
     pub fn solve_in_place(&self, mut x: MatMut<'_, f64>) {
-        let ne = self.elements.len();
+        let ne: usize = self.runs.iter().map(|r| r.elements).sum();
         let mut internal = vec![[0.0f64; 3]; ne]; // per element: shear, moment at its outer end, torque
         for c in 0..x.ncols() {
             let mut col = x.as_mut().col_mut(c);
-            let load = |col: &faer::ColMut<'_, f64>, a: usize, d: usize| {
-                let e = self.eqs[a][d];
-                if e == NONE { 0.0 } else { col[e] }
+            let load = |col: &faer::ColMut<'_, f64>, a: usize, d: Dof| {
+                self.dofs.eq(a, d).map_or(0.0, |e| col[e])
             };
             // Tip inward: S_e = Σ F outboard, M at the outer end of e, torque.
             let (mut s, mut m_inner, mut t) = (0.0, 0.0, 0.0);
-            for e in (0..ne).rev() {
+            for (e, [h, _, _]) in (0..ne).rev().zip(self.elements().rev()) {
                 let node = e + 1;
-                s += load(&col, node, 0);
-                let m_outer = m_inner + load(&col, node, 1);
-                t += load(&col, node, 2);
+                s += load(&col, node, Dof::V);
+                let m_outer = m_inner + load(&col, node, Dof::Theta);
+                t += load(&col, node, Dof::Phi);
                 internal[e] = [s, m_outer, t];
-                m_inner = m_outer + s * self.elements[e][0];
+                m_inner = m_outer + s * h;
             }
             // Root motion: zero for the clamp, reactions / k_p on the penalty springs.
             let (mut v, mut th, mut ph) = (0.0, 0.0, 0.0);
             if let Some(kp) = self.root_spring {
-                v = (s + load(&col, 0, 0)) / kp;
-                th = (m_inner + load(&col, 0, 1)) / kp;
-                ph = (t + load(&col, 0, 2)) / kp;
+                v = (s + load(&col, 0, Dof::V)) / kp;
+                th = (m_inner + load(&col, 0, Dof::Theta)) / kp;
+                ph = (t + load(&col, 0, Dof::Phi)) / kp;
             }
             let put = |col: &mut faer::ColMut<'_, f64>, a: usize, vals: [f64; 3]| {
-                for (d, val) in vals.into_iter().enumerate() {
-                    let e = self.eqs[a][d];
-                    if e != NONE {
+                for (d, val) in Dof::ALL.into_iter().zip(vals) {
+                    if let Some(e) = self.dofs.eq(a, d) {
                         col[e] = val;
                     }
                 }
             };
             put(&mut col, 0, [v, th, ph]);
-            for (e, &[h, inv_ei, inv_gj]) in self.elements.iter().enumerate() {
+            for (e, [h, inv_ei, inv_gj]) in self.elements().enumerate() {
                 let [s, m, t] = internal[e];
                 v += th * h + (m * h * h / 2.0 + s * h * h * h / 3.0) * inv_ei;
                 th += (m * h + s * h * h / 2.0) * inv_ei;

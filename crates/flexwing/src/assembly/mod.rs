@@ -131,8 +131,9 @@ pub struct Structure {
     pub dofs: DofMap,
     m: SymBand,
     k: SymBand,
-    flexibility: Flexibility,
-    /// The mesh as runs of equal elements, root to tip (for error estimates).
+    /// The penalty spring on each root DoF; `None` for the eliminated clamp.
+    root_spring: Option<f64>,
+    /// The mesh as runs of equal elements, root to tip (error estimates, the flexibility).
     pub runs: Vec<MeshRun>,
     dense: OnceLock<(Mat<f64>, Mat<f64>)>,
 }
@@ -164,8 +165,12 @@ impl Structure {
         self.k.to_csc()
     }
     /// K⁻¹ by statics, exact for this structure (see [`Flexibility`]).
-    pub fn flexibility(&self) -> &Flexibility {
-        &self.flexibility
+    pub fn flexibility(&self) -> Flexibility<'_> {
+        Flexibility {
+            runs: &self.runs,
+            dofs: &self.dofs,
+            root_spring: self.root_spring,
+        }
     }
     pub fn len(&self) -> usize {
         self.dofs.len()
@@ -254,7 +259,6 @@ pub fn assemble(model: &Model) -> Structure {
         }
         root_spring = Some(stiffness_factor * kmax);
     }
-    let flexibility = Flexibility::new(model, &dofs, root_spring);
     let mut runs: Vec<MeshRun> = Vec::new();
     for el in &model.elements {
         let p = el.props;
@@ -282,7 +286,7 @@ pub fn assemble(model: &Model) -> Structure {
         dofs,
         m: mb,
         k: kb,
-        flexibility,
+        root_spring,
         runs,
         dense: OnceLock::new(),
     }

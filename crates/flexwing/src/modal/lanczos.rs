@@ -32,8 +32,6 @@ pub struct LanczosResult {
     pub vectors: Mat<f64>,
     /// ‖Tφ − θφ‖_M / θ for each pair.
     pub residuals: Vec<f64>,
-    pub operator_applications: usize,
-    pub restarts: usize,
 }
 
 /// Runs the iteration. `solve(x)` overwrites x by (K − σM)⁻¹x, `mass(x, y)` writes M x into y
@@ -105,12 +103,10 @@ pub fn largest(
     v.col_mut(0).copy_from((&w * (1.0 / nw)).col(0));
     z.copy_from(&mw * (1.0 / nw));
     let mut p = 0; // vectors in the relation
-    let mut applications = 0;
     for restart in 0..=opts.max_restarts {
         for j in p..ncv {
             w.copy_from(&z);
             solve(&mut w);
-            applications += 1;
             if j > p {
                 // Three-term Lanczos step first (T is M-self-adjoint: T v_j couples only to
                 // v_{j-1}, v_j, v_{j+1}); the full pass then removes what round-off left.
@@ -183,8 +179,6 @@ pub fn largest(
                 theta: theta[..wanted].to_vec(),
                 vectors,
                 residuals: residual[..wanted].to_vec(),
-                operator_applications: applications,
-                restarts: restart,
             });
         }
         // Thick restart: V[:, ..kept] = Ritz vectors, V[:, kept] = the residual vector, whose

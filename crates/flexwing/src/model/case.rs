@@ -270,9 +270,7 @@ pub struct ZetaRangeSpec {
 impl Case {
     /// Parses case-file text. `file` names the source in error messages.
     pub fn from_toml_str(text: &str, file: Option<&Path>) -> Result<Case, Error> {
-        let value: toml::Table =
-            toml::from_str(text).map_err(|e| toml_error(&e, text, file, ""))?;
-        Self::from_table(value, text, file)
+        Self::from_table(parse_table(text, file)?, text, file)
     }
 
     /// Deserializes an already parsed (and possibly edited) table; `text` is the original source
@@ -288,6 +286,18 @@ impl Case {
             Error::from(err)
         })
     }
+}
+
+/// The TOML table of a case text, syntax errors at their line:column.
+pub fn parse_table(text: &str, file: Option<&Path>) -> Result<toml::Table, Error> {
+    toml::from_str(text).map_err(|e| toml_error(&e, text, file, ""))
+}
+
+/// The text of a case file, or an input error naming it.
+pub fn read_text(path: &Path) -> Result<String, Error> {
+    std::fs::read_to_string(path).map_err(|e| {
+        Error::from(InputError::new("", format!("cannot read case file: {e}")).in_file(path))
+    })
 }
 
 fn clean_path(p: &str) -> String {

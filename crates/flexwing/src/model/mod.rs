@@ -103,6 +103,31 @@ pub struct Flight {
     pub speed_count: usize,
 }
 
+impl Default for Flight {
+    /// Sea level, 10 to 300 m/s in 100 speeds: for cases with aerodynamic data and no `[aero]`.
+    fn default() -> Self {
+        Flight {
+            density_kg_m3: 1.225,
+            speed_min_m_s: 10.0,
+            speed_max_m_s: 300.0,
+            speed_count: 100,
+        }
+    }
+}
+
+impl Flight {
+    /// The speed sweep: `speed_count` (≥ 2) equally spaced speeds from min to max (m/s).
+    pub fn speeds_m_s(&self) -> Vec<f64> {
+        let count = self.speed_count.max(2);
+        (0..count)
+            .map(|i| {
+                self.speed_min_m_s
+                    + (self.speed_max_m_s - self.speed_min_m_s) * i as f64 / (count - 1) as f64
+            })
+            .collect()
+    }
+}
+
 /// A validated segment: `elements` equal elements of `length_m / elements`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
@@ -197,19 +222,11 @@ impl Model {
 
     /// Reads and validates a case file.
     pub fn load(path: &Path) -> Result<Model, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Error::from(InputError::new("", format!("cannot read case file: {e}")).in_file(path))
-        })?;
-        Self::from_toml_str(&text, Some(path))
+        Self::from_toml_str(&case::read_text(path)?, Some(path))
     }
 
     pub fn from_toml_str(text: &str, file: Option<&Path>) -> Result<Model, Error> {
-        let case = Case::from_toml_str(text, file)?;
-        Model::from_case(&case).map_err(|mut e| {
-            e.file = file.map(Path::to_path_buf);
-            e.location = case::locate(text, &e.field);
-            Error::from(e)
-        })
+        overrides::model_from_table(&case::parse_table(text, file)?, text, file, &[])
     }
 
     /// Validates a case. Errors carry the field path; [`Model::from_toml_str`] adds the location.

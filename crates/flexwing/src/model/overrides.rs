@@ -101,18 +101,10 @@ pub fn apply(table: &mut toml::Table, o: &Override) -> Result<(), InputError> {
 /// The case table of a file (or of the built-in paper wing) and its source text.
 pub fn case_table(file: Option<&Path>) -> Result<(toml::Table, String), Error> {
     let text = match file {
-        Some(p) => std::fs::read_to_string(p).map_err(|e| {
-            Error::from(InputError::new("", format!("cannot read case file: {e}")).in_file(p))
-        })?,
+        Some(p) => super::case::read_text(p)?,
         None => toml::to_string(&super::paper_wing_case()).expect("the built-in case serializes"),
     };
-    let table: toml::Table = toml::from_str(&text).map_err(|e| {
-        let mut err = InputError::new("", e.message().trim().to_string());
-        err.file = file.map(Path::to_path_buf);
-        err.location = e.span().map(|s| super::case::line_col(&text, s.start));
-        Error::from(err)
-    })?;
-    Ok((table, text))
+    Ok((super::case::parse_table(&text, file)?, text))
 }
 
 /// Applies the overrides to a case table and validates the result. An error caused by an

@@ -273,6 +273,21 @@ impl StateSpace {
     pub fn n_states(&self) -> usize {
         self.a.nrows()
     }
+    /// `N inputs (…), M outputs (…)[, discrete dt = … s]`, for messages.
+    pub fn channel_summary(&self) -> String {
+        format!(
+            "{} inputs ({}), {} outputs ({}){}",
+            self.inputs.len(),
+            self.inputs.join(", "),
+            self.outputs.len(),
+            self.outputs.join(", "),
+            if self.dt > 0.0 {
+                format!(", discrete dt = {} s", self.dt)
+            } else {
+                String::new()
+            }
+        )
+    }
     /// Eigenvalues of A (continuous: rad/s; discrete: multipliers).
     pub fn poles(&self) -> Result<Vec<c64>, Error> {
         self.a.eigenvalues().map_err(|_| Error::NoConvergence {

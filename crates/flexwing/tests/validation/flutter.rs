@@ -1,6 +1,6 @@
 //! Theodorsen function and the Goland wing flutter boundary.
 
-use flexwing::aero::{AeroModel, FlutterProblem, Theory, divergence_speed, theodorsen};
+use flexwing::aero::{AeroModel, Divergence, FlutterProblem, Theory, theodorsen};
 use flexwing::assembly::assemble;
 use flexwing::modal;
 use flexwing::model::Model;
@@ -88,15 +88,9 @@ fn goland_flutter_speed_and_frequency() {
 fn goland_divergence_matches_uniform_wing_formula() {
     let g = goland(10);
     let s = assemble(&g.model);
-    let n = s.len();
-    let phys = AeroModel::new(
-        &g.model,
-        &s,
-        faer::Mat::<f64>::identity(n, n).as_ref(),
-        Theory::Unsteady,
-    )
-    .unwrap();
-    let ud = divergence_speed(&phys, &s.stiffness().to_owned(), 1.225)
+    let ud = Divergence::new(&g.model, &s)
+        .unwrap()
+        .speed(1.225)
         .unwrap()
         .unwrap();
     let (gj, c, l) = (0.987e6, 1.8288, 6.096);
@@ -248,15 +242,9 @@ fn strip_operator_matches_the_classical_coefficient_form() {
 fn pk_real_root_crosses_zero_at_the_divergence_speed() {
     let g = goland(10);
     let s = assemble(&g.model);
-    let n = s.len();
-    let phys = AeroModel::new(
-        &g.model,
-        &s,
-        faer::Mat::<f64>::identity(n, n).as_ref(),
-        Theory::Unsteady,
-    )
-    .unwrap();
-    let ud = divergence_speed(&phys, &s.stiffness().to_owned(), 1.225)
+    let ud = Divergence::new(&g.model, &s)
+        .unwrap()
+        .speed(1.225)
         .unwrap()
         .unwrap();
     let nm = g.modes.len();

@@ -66,7 +66,7 @@ fn dense_and_lanczos_paths_agree() {
     let cases = [
         (paper(4), 8),
         (goland(), 10),
-        (two_segments(500 / 75 + 1, false), 20), // 525 elements, 1575 DoFs
+        (two_segments(7, false), 20), // 525 elements, 1575 DoFs
         (two_segments(2, true), 12),
     ];
     for (model, count) in cases {
@@ -125,12 +125,14 @@ fn fine_mesh_matches_analytic_cantilever() {
     let t = m.names.iter().position(|n| n == "1T").unwrap();
     assert!((m.omega_rad_s[b] / bending - 1.0).abs() < 1e-6);
     assert!((m.omega_rad_s[t] / torsion - 1.0).abs() < 1e-6);
-    // And the estimate of the torsion discretization error is the exact one, (kh)²/24.
-    let kh = std::f64::consts::PI / 2.0 / 1000.0;
+    // And the estimate of the torsion discretization error is the actual error (ω_h/ω − 1 ≈ 1e-7,
+    // measurable since the round-off is ~1e-13): the linear element's dispersion (kh)²/24 is exact
+    // to leading order.
+    let actual = m.omega_rad_s[t] / torsion - 1.0;
     let est = m.accuracy[t].discretization;
     assert!(
-        (est / (kh * kh / 24.0) - 1.0).abs() < 1e-3,
-        "estimate {est:e}"
+        (est / actual - 1.0).abs() < 1e-3,
+        "estimate {est:e}, actual {actual:e}"
     );
 }
 
@@ -200,7 +202,7 @@ fn roundoff_through_the_assembled_stiffness_is_estimated_and_avoided() {
         "the assembled K loses digits at 3·10⁴ elements: {err:e}"
     );
     assert!(
-        err < 20.0 * est && est < 20.0 * err.max(1e-3),
+        err < 20.0 * est && est < 20.0 * err,
         "error {err:e}, estimate {est:e}"
     );
     let w = modal::accuracy::roundoff_warning(&s, &factored).expect("a round-off warning");
