@@ -126,7 +126,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     };
     let poles = opts.timed("plant poles", || ss.poles())?;
     if let Some(dt) = a.discrete {
-        ss = discretize(&ss, dt, Hold::Zoh);
+        ss = discretize(&ss, dt, Hold::Zoh)?;
     }
     io::write_state_space(&ss, &a.out, opts.force)?;
     let unstable = poles.iter().filter(|p| p.re > 0.0).count();

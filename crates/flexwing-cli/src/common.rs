@@ -150,6 +150,37 @@ impl Prepared {
         )?;
         Ok((ss, modes))
     }
+    /// The structural state space with its decoupled modal form (exact time discretization):
+    /// on `modes` modes when given, else in physical coordinates over the complete modal basis.
+    pub fn decoupled(
+        &self,
+        modes: Option<usize>,
+        static_correction: bool,
+        analysis: &str,
+    ) -> Result<flexwing::statespace::Decoupled, Error> {
+        match modes {
+            Some(n) => {
+                let m = flexwing::modal::solve(&self.structure, Some(n))?;
+                let cm = flexwing::statespace::modal_damping(&self.model.damping, &m, analysis)?;
+                flexwing::statespace::decoupled_modal(
+                    &self.structure,
+                    &cm,
+                    &m,
+                    &self.inputs,
+                    &self.outputs,
+                    static_correction,
+                )
+            }
+            None => flexwing::statespace::build_decoupled(
+                &self.structure,
+                &self.model.damping,
+                self.viscous(analysis)?,
+                &self.inputs,
+                &self.outputs,
+                flexwing::statespace::Coordinates::Physical,
+            ),
+        }
+    }
 }
 
 /// Loads the case, assembles it and resolves the channels (defaults: tip force and torque to tip

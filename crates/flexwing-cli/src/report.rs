@@ -263,7 +263,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         )?;
         let dt = 1e-3;
         let (t, u) = time::sample(std::slice::from_ref(&chirp), dt, 10_001);
-        let y = time::simulate(&ss, dt, Hold::Zoh, &u, &vec![0.0; ss.n_states()]);
+        let y = time::simulate(&ss, dt, Hold::Zoh, &u, &vec![0.0; ss.n_states()])?;
         let h = TimeHistory {
             t_s: t,
             inputs: ss.inputs.clone(),

@@ -1,6 +1,5 @@
 use std::path::PathBuf;
 
-use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{self, Hold, Signal, TimeHistory, newmark};
 use flexwing::{Error, InputError, modal, plot};
 
@@ -186,19 +185,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         }
         Method::Zoh | Method::Foh => {
             let modal = p.superposition_modes(a.modes)?;
-            let ss = match modal {
-                Some(n) => p.modal_state_space(n, false, "a time simulation")?.0,
-                None => {
-                    let c = p.viscous("a time simulation")?;
-                    statespace::build(
-                        &p.structure,
-                        c,
-                        &p.inputs,
-                        &p.outputs,
-                        Coordinates::Physical,
-                    )?
-                }
-            };
+            // Exact mode by mode at any mesh and time step (time::decoupled).
+            let d = p.decoupled(modal, false, "a time simulation")?;
+            let ss = &d.ss;
             let hold = if a.method == Method::Zoh {
                 Hold::Zoh
             } else {
@@ -224,12 +213,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             // A bar for long runs, advanced every 4096 steps.
             let bar = crate::common::progress(opts, steps as u64, "of the time steps");
             let mut k = 0u64;
-            let y = time::simulate_observed(&ss, a.dt, hold, &u, &x0, || {
+            let y = time::simulate_decoupled(&d, a.dt, hold, &u, &x0, || {
                 k += 1;
                 if k % 4096 == 0 {
                     bar.inc(4096);
                 }
-            });
+            })?;
             bar.finish_and_clear();
             y
         }
@@ -331,10 +320,10 @@ fn simulate_plant(
     }
     let started = std::time::Instant::now();
     let y = if limits.is_empty() {
-        time::simulate(&ss, a.dt, hold, &u, &vec![0.0; ss.n_states()])
+        time::simulate(&ss, a.dt, hold, &u, &vec![0.0; ss.n_states()])?
     } else {
         eprintln!("actuator limits active: nonlinear simulation (saturated flap angle and rate)");
-        time::simulate_saturated(&ss, a.dt, &u, &vec![0.0; ss.n_states()], &limits)
+        time::simulate_saturated(&ss, a.dt, &u, &vec![0.0; ss.n_states()], &limits)?
     };
     let elapsed = started.elapsed();
     let history = TimeHistory {

@@ -1,7 +1,7 @@
 use std::path::PathBuf;
 
 use flexwing::statespace::{self, Coordinates};
-use flexwing::time::{Hold, discretize};
+use flexwing::time::{self, Hold};
 use flexwing::{Error, InputError, io};
 
 use crate::common::{ChannelArgs, Options, check_outputs, prepare};
@@ -37,25 +37,30 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         );
     }
     let p = prepare(a.case.as_deref(), &a.channels.inputs, &a.channels.outputs)?;
-    let mut ss = match p.superposition_modes(a.modes)? {
-        Some(n) => {
-            p.modal_state_space(n, a.static_correction, "a state-space model")?
-                .0
+    let modes = p.superposition_modes(a.modes)?;
+    let ss = match a.discrete {
+        // Exact mode by mode at any mesh and sample time (time::decoupled).
+        Some(dt) => {
+            let d = p.decoupled(modes, a.static_correction, "a state-space model")?;
+            time::discretize_decoupled(&d, dt, Hold::Zoh)?
         }
-        None => {
-            let c = p.viscous("a state-space model")?;
-            statespace::build(
-                &p.structure,
-                c,
-                &p.inputs,
-                &p.outputs,
-                Coordinates::Physical,
-            )?
-        }
+        None => match modes {
+            Some(n) => {
+                p.modal_state_space(n, a.static_correction, "a state-space model")?
+                    .0
+            }
+            None => {
+                let c = p.viscous("a state-space model")?;
+                statespace::build(
+                    &p.structure,
+                    c,
+                    &p.inputs,
+                    &p.outputs,
+                    Coordinates::Physical,
+                )?
+            }
+        },
     };
-    if let Some(dt) = a.discrete {
-        ss = discretize(&ss, dt, Hold::Zoh);
-    }
     io::write_state_space(&ss, &a.out, opts.force)?;
     println!(
         "{}: {} states, {} -> {}",

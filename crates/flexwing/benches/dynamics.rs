@@ -38,7 +38,7 @@ fn zoh_1e6_steps_24_states(bencher: divan::Bencher) {
         Coordinates::Physical,
     )
     .unwrap();
-    let sd = time::discretize(&ss, 1e-3, Hold::Zoh);
+    let sd = time::discretize(&ss, 1e-3, Hold::Zoh).unwrap();
     let (_, u) = time::sample(
         &[Signal::Chirp {
             f0_hz: 0.0,

@@ -81,6 +81,10 @@ pub enum Error {
     },
     #[error("{path}: {message}")]
     Write { path: PathBuf, message: String },
+    /// A stage produced NaN or infinity, or a result that breaks its own invariant (frequencies
+    /// not ascending): the analysis failed, exit 1; nothing is written.
+    #[error("{stage}: {detail}")]
+    NonFinite { stage: String, detail: String },
 }
 
 impl Error {
@@ -90,6 +94,13 @@ impl Error {
         match self {
             Error::Input(_) | Error::NotPositiveDefinite { .. } => 2,
             _ => 1,
+        }
+    }
+    /// The error for a non-finite result of `stage`.
+    pub fn non_finite(stage: impl Into<String>, detail: impl Into<String>) -> Self {
+        Error::NonFinite {
+            stage: stage.into(),
+            detail: detail.into(),
         }
     }
     pub fn input(field: impl Into<String>, message: impl Into<String>) -> Self {

@@ -56,7 +56,7 @@ fn npz_and_mat_round_trip_through_numpy_and_scipy() {
         },
     )
     .unwrap();
-    let discrete = discretize(&continuous, 1e-3, Hold::Zoh);
+    let discrete = discretize(&continuous, 1e-3, Hold::Zoh).unwrap();
     for ss in [continuous, modal, discrete] {
         let dir = tempfile::tempdir().unwrap();
         for ext in ["json", "npz", "mat"] {

@@ -205,6 +205,45 @@ fn dense_pairs(s: &Structure, count: usize) -> Result<(Vec<f64>, Mat<f64>), Erro
     Ok((omega2, phi))
 }
 
+/// Every eigenpair of the structure, ascending, with no artificial penalty-clamp mode removed: the
+/// complete modal basis x = Φη of the physical coordinates (Φᵀ M Φ = I, Φ square), which the exact
+/// mode-by-mode time discretization needs. Dense path (same reduction as [`solve`]'s).
+pub fn all_modes(s: &Structure) -> Result<Modes, Error> {
+    s.check_dense("the complete modal basis")?;
+    let n = s.len();
+    let (mu, y) = reduced_flexibility_eigen(s)?;
+    // μ ascending → ω² = 1/μ descending: reverse.
+    let omega2: Vec<f64> = (0..n).rev().map(|k| 1.0 / mu[k]).collect();
+    let phi = Mat::from_fn(n, n, |i, j| y[(i, n - 1 - j)]);
+    let mut modes = finish(s, omega2, phi, vec![f64::NAN; n]);
+    modes.accuracy = accuracy::estimate(s, &modes);
+    Ok(modes)
+}
+
+/// The eigenpairs (μ ascending, φ = L⁻ᵀy) of Lᵀ F L y = μ y, M = L Lᵀ, F = K⁻¹ by statics.
+fn reduced_flexibility_eigen(s: &Structure) -> Result<(Vec<f64>, Mat<f64>), Error> {
+    let n = s.len();
+    let m = s.mass();
+    let llt = m.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
+        matrix: "mass",
+        free_dofs: n,
+    })?;
+    let l = llt.L();
+    let mut fl = l.to_owned();
+    s.flexibility().solve_in_place(fl.as_mut());
+    let c = l.transpose() * &fl;
+    let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
+    let evd = c
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| Error::NoConvergence {
+            what: "symmetric eigensolver".into(),
+        })?;
+    let mut y = evd.U().to_owned();
+    l.transpose().solve_upper_triangular_in_place(y.as_mut());
+    let mu = (0..n).map(|k| evd.S()[k]).collect();
+    Ok((mu, y))
+}
+
 /// Shared post-processing of both paths: mass orthonormalisation, sign rule, energy fractions,
 /// labels, names and residuals. `omega2` are the solver's eigenvalues (ascending).
 fn finish(

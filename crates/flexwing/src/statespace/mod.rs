@@ -269,6 +269,105 @@ pub fn modal_form_with(
     })
 }
 
+/// A structural state space together with its decoupled modal form, for exact time
+/// discretization mode by mode ([`crate::time::discretize_decoupled`]).
+///
+/// Every viscous damping model flexwing has is classical (none, Rayleigh, modal), so the
+/// structure splits into independent oscillators
+/// `η̈ᵢ + cᵢ η̇ᵢ + ωᵢ² ηᵢ = gᵢᵀ u`, and the state of [`Decoupled::ss`] is x = T z, z = [η; η̇]:
+/// T = I in modal coordinates, T = diag(Φ, Φ) over all modes in physical ones (T⁻¹ = diag(ΦᵀM,
+/// ΦᵀM)). Discretizing each 2×2 oscillator exactly and transforming back is exact at any mesh
+/// and any sample time, where one exponential of the stiff physical A is not.
+#[derive(Debug, Clone)]
+pub struct Decoupled {
+    /// The continuous system, as [`build`] makes it.
+    pub ss: StateSpace,
+    /// ωᵢ (rad/s) of every oscillator.
+    pub omega_rad_s: Vec<f64>,
+    /// cᵢ = 2ζᵢωᵢ (1/s).
+    pub damping_per_s: Vec<f64>,
+    /// gᵢᵀ: Φᵀ B_f, one row per mode, one column per input.
+    pub gain: Mat<f64>,
+    /// Physical coordinates: (Φ, ΦᵀM), both n × n and n × n; modal coordinates: `None`.
+    pub basis: Option<(Mat<f64>, Mat<f64>)>,
+}
+
+/// [`build`] with its decoupled form. `c` is the physical damping matrix (used for the modal
+/// damping of `Damping::Modal` in physical coordinates and for the exported A).
+pub fn build_decoupled(
+    s: &Structure,
+    damping: &Damping,
+    c: &Mat<f64>,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+    coords: Coordinates,
+) -> Result<Decoupled, Error> {
+    match coords {
+        Coordinates::Physical => {
+            let ss = physical(s, c, inputs, outputs)?;
+            let modes = modal::all_modes(s)?;
+            let phi = modes.shapes().to_owned();
+            let w = modes.omega_rad_s.clone();
+            let damping_per_s = match damping {
+                Damping::None => vec![0.0; w.len()],
+                Damping::Rayleigh { a0, a1 } => w.iter().map(|w| a0 + a1 * w * w).collect(),
+                // C = M Φ_w diag(2ζω) Φ_wᵀ M over the wing modes: φᵢᵀ C φᵢ is 2ζᵢωᵢ on a wing
+                // mode and 0 on an artificial penalty mode (M-orthogonal to the wing modes).
+                Damping::Modal(_) => {
+                    let cphi = c * &phi;
+                    (0..w.len())
+                        .map(|j| phi.col(j).transpose() * cphi.col(j))
+                        .collect()
+                }
+                Damping::Structural { g } => {
+                    return Err(crate::assembly::damping::hysteretic_refused(
+                        *g,
+                        "a time-domain state space",
+                    ));
+                }
+            };
+            let gain = phi.transpose() * selection(s.len(), inputs);
+            let left = phi.transpose() * s.mass();
+            Ok(Decoupled {
+                ss,
+                omega_rad_s: w,
+                damping_per_s,
+                gain,
+                basis: Some((phi, left)),
+            })
+        }
+        Coordinates::Modal {
+            modes,
+            static_correction,
+        } => {
+            let m = modal::solve(s, Some(modes))?;
+            let cm = modal_damping(damping, &m, "a time-domain state space")?;
+            decoupled_modal(s, &cm, &m, inputs, outputs, static_correction)
+        }
+    }
+}
+
+/// The decoupled form of [`modal_form_with`] with diagonal modal damping `cm_modal`.
+pub fn decoupled_modal(
+    s: &Structure,
+    cm_modal: &Mat<f64>,
+    modes: &Modes,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+    static_correction: bool,
+) -> Result<Decoupled, Error> {
+    let ss = modal_form_with(s, cm_modal, modes, inputs, outputs, static_correction)?;
+    let nm = modes.len();
+    let gain = modes.shapes().transpose() * selection(s.len(), inputs);
+    Ok(Decoupled {
+        ss,
+        omega_rad_s: modes.omega_rad_s.clone(),
+        damping_per_s: (0..nm).map(|i| cm_modal[(i, i)]).collect(),
+        gain,
+        basis: None,
+    })
+}
+
 impl StateSpace {
     pub fn n_states(&self) -> usize {
         self.a.nrows()

@@ -9,15 +9,18 @@
 //! Φ, Γ₁, Γ₂ come from one block exponential (Van Loan 1978):
 //! `exp([[A, B, 0], [0, 0, I/T], [0, 0, 0]]·T) = [[Φ, Γ₁, Γ₂], [0, I, I], [0, 0, I]]`.
 
+pub mod decoupled;
 pub mod expm;
 pub mod newmark;
 pub mod signal;
 
+pub use decoupled::{discretize_decoupled, simulate_decoupled};
 pub use expm::expm;
 pub use signal::Signal;
 
 use faer::Mat;
 
+use crate::error::{Error, InputError};
 use crate::statespace::StateSpace;
 
 /// How the input is held between samples.
@@ -29,14 +32,92 @@ pub enum Hold {
 
 /// The discrete-time system with sample time `dt` (s); labels are kept. For FOH the state is
 /// ξ = x − Γ₂u (module doc).
-pub fn discretize(ss: &StateSpace, dt: f64, hold: Hold) -> StateSpace {
-    discretize_blocks(ss, dt, hold).0
+pub fn discretize(ss: &StateSpace, dt: f64, hold: Hold) -> Result<StateSpace, Error> {
+    Ok(discretize_blocks(ss, dt, hold)?.0)
+}
+
+/// A sample time must be a positive finite number of seconds.
+pub(crate) fn check_sample_time(dt: f64) -> Result<(), Error> {
+    if dt > 0.0 && dt.is_finite() {
+        Ok(())
+    } else {
+        Err(InputError::new(
+            "dt",
+            format!("sample time must be a finite number > 0 s, got {dt}"),
+        )
+        .into())
+    }
+}
+
+/// The error for an exponential of a sampled system that [`expm()`] refused.
+pub(crate) fn expm_refused(e: expm::ExpmError, dt: f64) -> Error {
+    match e {
+        expm::ExpmError::NonFinite => {
+            Error::non_finite("discretization", format!("A·dt or B·dt is not finite (dt = {dt} s)"))
+        }
+        expm::ExpmError::TooStiff {
+            norm_bound,
+            squarings,
+        } => InputError::new(
+            "dt",
+            format!(
+                "sample time {dt} s is {norm_bound:.3e} times the Padé radius of the system's fastest mode ({squarings} squarings needed, at most {})",
+                expm::MAX_SQUARINGS
+            ),
+        )
+        .hint("use a shorter sample time")
+        .into(),
+    }
+}
+
+/// Every entry of a system's matrices is finite.
+pub(crate) fn check_finite_system(ss: &StateSpace, stage: &str) -> Result<(), Error> {
+    for (name, m) in [("A", &ss.a), ("B", &ss.b), ("C", &ss.c), ("D", &ss.d)] {
+        for j in 0..m.ncols() {
+            for i in 0..m.nrows() {
+                if !m[(i, j)].is_finite() {
+                    return Err(Error::non_finite(
+                        stage,
+                        format!("{name}[{}, {}] = {}", i + 1, j + 1, m[(i, j)]),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every sample of every output is finite.
+pub(crate) fn check_finite_history(
+    y: &[Vec<f64>],
+    labels: &[String],
+    stage: &str,
+) -> Result<(), Error> {
+    for (r, yr) in y.iter().enumerate() {
+        if let Some(k) = yr.iter().position(|v| !v.is_finite()) {
+            return Err(Error::non_finite(
+                stage,
+                format!(
+                    "output {} is {} at sample {k} (an unstable or ill-posed system)",
+                    labels.get(r).map_or("?", String::as_str),
+                    yr[k]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Simulates a continuous system from state `x0` over inputs sampled every `dt`,
 /// `u[input][k]`; returns `y[output][k]`. Exact for piecewise-constant (ZOH) or piecewise-linear
 /// (FOH) inputs.
-pub fn simulate(ss: &StateSpace, dt: f64, hold: Hold, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>> {
+pub fn simulate(
+    ss: &StateSpace,
+    dt: f64,
+    hold: Hold,
+    u: &[Vec<f64>],
+    x0: &[f64],
+) -> Result<Vec<Vec<f64>>, Error> {
     simulate_observed(ss, dt, hold, u, x0, || {})
 }
 
@@ -48,8 +129,8 @@ pub fn simulate_observed(
     u: &[Vec<f64>],
     x0: &[f64],
     mut step: impl FnMut(),
-) -> Vec<Vec<f64>> {
-    let (sd, gamma2) = discretize_blocks(ss, dt, hold);
+) -> Result<Vec<Vec<f64>>, Error> {
+    let (sd, gamma2) = discretize_blocks(ss, dt, hold)?;
     let xi0: Vec<f64> = match &gamma2 {
         Some(g2) => (0..x0.len())
             .map(|i| {
@@ -61,11 +142,19 @@ pub fn simulate_observed(
             .collect(),
         None => x0.to_vec(),
     };
-    run_discrete_with(&sd, u, &xi0, |_, _| step())
+    let y = run_discrete_with(&sd, u, &xi0, |_, _| step());
+    check_finite_history(&y, &ss.outputs, "ZOH/FOH simulation")?;
+    Ok(y)
 }
 
 /// The discrete system and, for FOH, Γ₂.
-fn discretize_blocks(ss: &StateSpace, dt: f64, hold: Hold) -> (StateSpace, Option<Mat<f64>>) {
+fn discretize_blocks(
+    ss: &StateSpace,
+    dt: f64,
+    hold: Hold,
+) -> Result<(StateSpace, Option<Mat<f64>>), Error> {
+    check_sample_time(dt)?;
+    check_finite_system(ss, "continuous system")?;
     let (n, m) = (ss.a.nrows(), ss.b.ncols());
     let size = match hold {
         Hold::Zoh => n + m,
@@ -85,7 +174,7 @@ fn discretize_blocks(ss: &StateSpace, dt: f64, hold: Hold) -> (StateSpace, Optio
             big[(n + j, n + m + j)] = 1.0; // (I/T)·T
         }
     }
-    let e = expm(&big);
+    let e = expm(&big).map_err(|e| expm_refused(e, dt))?;
     let phi = e.submatrix(0, 0, n, n).to_owned();
     let g1 = e.submatrix(0, n, n, m).to_owned();
     let (b, d, gamma2) = match hold {
@@ -107,7 +196,8 @@ fn discretize_blocks(ss: &StateSpace, dt: f64, hold: Hold) -> (StateSpace, Optio
         inputs: ss.inputs.clone(),
         outputs: ss.outputs.clone(),
     };
-    (sd, gamma2)
+    check_finite_system(&sd, "discretization")?;
+    Ok((sd, gamma2))
 }
 
 /// Sampled input and output histories.
@@ -187,9 +277,9 @@ pub fn simulate_saturated(
     u: &[Vec<f64>],
     x0: &[f64],
     limits: &[StateLimit],
-) -> Vec<Vec<f64>> {
-    let sd = discretize(ss, dt, Hold::Zoh);
-    run_discrete_with(&sd, u, x0, |x, prev| {
+) -> Result<Vec<Vec<f64>>, Error> {
+    let sd = discretize(ss, dt, Hold::Zoh)?;
+    let y = run_discrete_with(&sd, u, x0, |x, prev| {
         // Rates first (they bound the step of the integrated state), then positions.
         for l in limits {
             if let StateLimit::Rate { index, max_abs, of } = *l {
@@ -217,7 +307,9 @@ pub fn simulate_saturated(
                 }
             }
         }
-    })
+    });
+    check_finite_history(&y, &ss.outputs, "saturated ZOH simulation")?;
+    Ok(y)
 }
 
 /// [`run_discrete`] with a hook applied to the new state after every step (new, previous).

@@ -263,7 +263,8 @@ fn flap_step_settles_to_the_static_aeroelastic_solution() {
         Hold::Zoh,
         &[vec![1.0; steps]],
         &vec![0.0; ss.n_states()],
-    );
+    )
+    .unwrap();
     for r in 0..3 {
         let last = *y[r].last().unwrap();
         assert!(
@@ -319,7 +320,7 @@ fn discrete_plant_poles_are_exponentials() {
     )
     .unwrap();
     let dt = 1e-3;
-    let sd = time::discretize(&ss, dt, Hold::Zoh);
+    let sd = time::discretize(&ss, dt, Hold::Zoh).unwrap();
     let zc = ss.poles().unwrap();
     let zd = sd.poles().unwrap();
     for l in &zc {
@@ -403,7 +404,7 @@ fn actuator_limits_saturate_the_flap() {
     let steps = 3000;
     let u = vec![vec![0.2; steps]];
     let x0 = vec![0.0; ss.n_states()];
-    let y = simulate_saturated(&ss, 1e-3, &u, &x0, &limits);
+    let y = simulate_saturated(&ss, 1e-3, &u, &x0, &limits).unwrap();
     assert!(y[0].iter().all(|b| b.abs() <= 0.05 + 1e-15));
     assert!((y[0][steps - 1] - 0.05).abs() < 1e-12);
     let rate: Vec<f64> = y[0].windows(2).map(|w| (w[1] - w[0]) / 1e-3).collect();
@@ -413,8 +414,11 @@ fn actuator_limits_saturate_the_flap() {
         rate.iter().fold(0.0f64, |m, r| m.max(r.abs()))
     );
     let small = vec![vec![1e-4; steps]];
-    let lin = time::simulate(&ss, 1e-3, Hold::Zoh, &small, &x0);
-    assert_eq!(simulate_saturated(&ss, 1e-3, &small, &x0, &limits), lin);
+    let lin = time::simulate(&ss, 1e-3, Hold::Zoh, &small, &x0).unwrap();
+    assert_eq!(
+        simulate_saturated(&ss, 1e-3, &small, &x0, &limits).unwrap(),
+        lin
+    );
 }
 
 /// Flap hinge moment (Theodorsen 1935, NACA Report 496, T_β; checked term by term against an
@@ -512,7 +516,8 @@ fn first_order_servo() {
         Hold::Zoh,
         &[vec![0.1; 200]],
         &vec![0.0; ss1.n_states()],
-    );
+    )
+    .unwrap();
     for (k, beta) in y[0].iter().enumerate() {
         let want = 0.1 * (1.0 - (-w * k as f64 * 1e-3).exp());
         assert!((beta - want).abs() < 1e-12, "sample {k}: {beta} vs {want}");

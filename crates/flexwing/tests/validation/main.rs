@@ -4,6 +4,7 @@
 mod ase;
 mod cantilever;
 mod damping;
+mod discretization;
 mod flutter;
 mod frf;
 mod goland;

@@ -54,7 +54,7 @@ fn zoh_matches_analytic_step_and_staircase_sine() {
     let (dt, n) = (2e-3, 400);
     let ss = oscillator();
     let u_step = vec![vec![1.0; n]];
-    let y = time::simulate(&ss, dt, Hold::Zoh, &u_step, &[0.0, 0.0]);
+    let y = time::simulate(&ss, dt, Hold::Zoh, &u_step, &[0.0, 0.0]).unwrap();
     for k in 0..n {
         assert!(
             (y[0][k] - step(k as f64 * dt)).abs() < 1e-9 / K,
@@ -67,7 +67,7 @@ fn zoh_matches_analytic_step_and_staircase_sine() {
         phase_rad: 0.0,
     };
     let (t, u) = time::sample(&[sine], dt, n);
-    let y = time::simulate(&ss, dt, Hold::Zoh, &u, &[0.0, 0.0]);
+    let y = time::simulate(&ss, dt, Hold::Zoh, &u, &[0.0, 0.0]).unwrap();
     for k in 0..n {
         let exact: f64 = (0..k)
             .map(|j| (u[0][j] - if j == 0 { 0.0 } else { u[0][j - 1] }) * step(t[k] - t[j]))
@@ -92,7 +92,7 @@ fn foh_matches_analytic_ramp_superposition() {
         phase_rad: 0.0,
     };
     let (t, u) = time::sample(&[sine], dt, n);
-    let y = time::simulate(&ss, dt, Hold::Foh, &u, &[0.0, 0.0]);
+    let y = time::simulate(&ss, dt, Hold::Foh, &u, &[0.0, 0.0]).unwrap();
     let slope = |j: usize| (u[0][j + 1] - u[0][j]) / dt;
     for k in 1..n - 1 {
         let exact: f64 = (0..k)
@@ -119,11 +119,11 @@ fn zoh_and_foh_converge_at_their_orders_on_a_true_sine() {
             phase_rad: 0.0,
         };
         let (_, u) = time::sample(&[sine.clone()], dt, n);
-        let y = time::simulate(&ss, dt, hold, &u, &[0.0, 0.0]);
+        let y = time::simulate(&ss, dt, hold, &u, &[0.0, 0.0]).unwrap();
         // Reference: FOH at a 64× finer step, sampled at the coarse instants.
         let fine = dt / 64.0;
         let (_, uf) = time::sample(&[sine], fine, 64 * (n - 1) + 1);
-        let yf = time::simulate(&ss, fine, Hold::Foh, &uf, &[0.0, 0.0]);
+        let yf = time::simulate(&ss, fine, Hold::Foh, &uf, &[0.0, 0.0]).unwrap();
         (0..n)
             .map(|k| (y[0][k] - yf[0][64 * k]).abs())
             .fold(0.0, f64::max)
@@ -198,7 +198,7 @@ fn step_response_settles_to_static_deflection() {
     .unwrap();
     let steps = 8000;
     let u = vec![vec![2.0; steps], vec![0.3; steps]];
-    let y_zoh = time::simulate(&ss, 1e-3, Hold::Zoh, &u, &vec![0.0; ss.n_states()]);
+    let y_zoh = time::simulate(&ss, 1e-3, Hold::Zoh, &u, &vec![0.0; ss.n_states()]).unwrap();
     let setup = newmark::NewmarkSetup {
         structure: &s,
         damping: c.viscous("t").unwrap(),
@@ -243,8 +243,8 @@ fn integrators_agree_on_the_paper_chirp() {
     let run = |dt: f64| {
         let n = (10.0 / dt).round() as usize + 1;
         let (_, u) = time::sample(&[chirp.clone()], dt, n);
-        let zoh = time::simulate(&ss, dt, Hold::Zoh, &u, &vec![0.0; ss.n_states()]);
-        let foh = time::simulate(&ss, dt, Hold::Foh, &u, &vec![0.0; ss.n_states()]);
+        let zoh = time::simulate(&ss, dt, Hold::Zoh, &u, &vec![0.0; ss.n_states()]).unwrap();
+        let foh = time::simulate(&ss, dt, Hold::Foh, &u, &vec![0.0; ss.n_states()]).unwrap();
         let setup = newmark::NewmarkSetup {
             structure: &s,
             damping: cv,
