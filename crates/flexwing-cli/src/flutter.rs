@@ -1,7 +1,8 @@
 use std::path::PathBuf;
 
 use flexwing::aero::{
-    AeroModel, Branch, Divergence, FlutterPoint, FlutterProblem, Theory, modal_structural_damping,
+    AeroModel, Divergence, Finding, FlutterPoint, FlutterProblem, FlutterSweep, Theory,
+    modal_structural_damping,
 };
 use flexwing::assembly::{assemble, damping_matrix};
 use flexwing::model::isa_density;
@@ -120,7 +121,7 @@ fn parse_range(text: &str, flag: &str, min: f64, max: f64) -> Result<Vec<f64>, E
 }
 
 fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {
-    let v = parse_range(text, "--speeds", 0.0, 1e5)?;
+    let v = parse_range(text, "--speeds", 0.0, flexwing::model::MAX_SPEED_M_S)?;
     if v[0] <= 0.0 {
         return Err(
             InputError::new("--speeds", format!("'{text}': speeds must be > 0 m/s")).into(),
@@ -134,8 +135,7 @@ struct Analysis {
     rho: f64,
     /// The plant's poles at each speed (state-space method).
     poles: Option<Vec<Vec<flexwing::faer::c64>>>,
-    branches: Vec<Branch>,
-    points: Vec<FlutterPoint>,
+    sweep: FlutterSweep,
     divergence: Option<f64>,
 }
 
@@ -146,7 +146,7 @@ fn run_sweep(
     opts: &Options,
     title: &str,
     conditions: &[(f64, Option<f64>)],
-    u_hi: f64,
+    (u_lo, u_hi): (f64, f64),
     analyse: &(dyn Fn(f64) -> Result<Analysis, Error> + Sync),
 ) -> Result<(), Error> {
     use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
@@ -178,9 +178,19 @@ fn run_sweep(
         "flutter_f_hz",
         "flutter_k",
         "divergence_speed_m_s",
+        "flutter_status",
     ]);
+    for r in &results {
+        for w in r.sweep.warnings() {
+            eprintln!("warning: ρ = {} kg/m³: {w}", r.rho);
+        }
+    }
     for (r, (_, alt)) in results.iter().zip(conditions) {
-        let f = r.points.first();
+        let f = r
+            .sweep
+            .points
+            .first()
+            .filter(|_| r.sweep.status() == "flutter");
         let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
         t.push(vec![
             r.rho.to_string(),
@@ -190,6 +200,7 @@ fn run_sweep(
             opt(f.map(|f| f.omega_rad_s / (2.0 * std::f64::consts::PI))),
             opt(f.map(|f| f.k)),
             opt(r.divergence),
+            r.sweep.status().to_string(),
         ]);
     }
     if let Some(path) = &a.csv {
@@ -202,16 +213,19 @@ fn run_sweep(
             "sweep": results.iter().zip(conditions).map(|(r, (_, alt))| json!({
                 "density_kg_m3": r.rho,
                 "altitude_m": alt,
-                "flutter": r.points.iter().map(flutter_json).collect::<Vec<_>>(),
+                "flutter": r.sweep.points.iter().map(flutter_json).collect::<Vec<_>>(),
                 "divergence": r.divergence.map(|u| json!({"speed_m_s": u})),
+                "status": r.sweep.status(),
+                "findings": r.sweep.findings.iter().map(finding_json).collect::<Vec<_>>(),
+                "warnings": r.sweep.warnings(),
             })).collect::<Vec<_>>(),
         }));
         return Ok(());
     }
     println!("{title} — flutter boundary ({} conditions)", results.len());
     println!(
-        "  {:>12} {:>10} {:>12} {:>12} {:>12}",
-        "density", "altitude", "flutter_m_s", "f_hz", "diverg_m_s"
+        "  {:>12} {:>10} {:>12} {:>12} {:>12}  {}",
+        "density", "altitude", "flutter_m_s", "f_hz", "diverg_m_s", "status"
     );
     for row in &t.rows {
         let cell = |i: usize, none: &str| {
@@ -221,16 +235,54 @@ fn run_sweep(
                 format!("{:.4}", row[i].parse::<f64>().unwrap_or(f64::NAN))
             }
         };
+        let none = match row[7].as_str() {
+            "stable" | "real_root_crossing" => format!("> {u_hi}"),
+            "unstable_at_lowest_speed" => format!("< {u_lo}"),
+            _ => "?".to_string(),
+        };
         println!(
-            "  {:>12} {:>10} {:>12} {:>12} {:>12}",
+            "  {:>12} {:>10} {:>12} {:>12} {:>12}  {}",
             cell(0, "-"),
             cell(1, "-"),
-            cell(2, &format!("> {u_hi}")),
+            cell(2, &none),
             cell(4, "-"),
-            cell(6, "none")
+            cell(6, "none"),
+            row[7]
         );
     }
     Ok(())
+}
+
+/// One finding as JSON: `kind`, 1-based `branch`, `label`, `message` and the finding's numbers.
+fn finding_json(f: &Finding) -> serde_json::Value {
+    let mut v = json!({"kind": f.kind(), "branch": f.branch() + 1, "label": f.label(), "message": f.message(), "warning": f.is_warning()});
+    let extra = match f {
+        Finding::UnstableAtLowest {
+            speed_m_s,
+            damping,
+            omega_rad_s,
+            crossing_m_s,
+            ..
+        } => {
+            json!({"speed_m_s": speed_m_s, "damping": damping.is_finite().then_some(*damping), "omega_rad_s": omega_rad_s, "crossing_m_s": crossing_m_s})
+        }
+        Finding::RealRootCrossing { speed_m_s, .. } => json!({"speed_m_s": speed_m_s}),
+        Finding::Restabilises {
+            speed_m_s,
+            omega_rad_s,
+            ..
+        } => json!({"speed_m_s": speed_m_s, "omega_rad_s": omega_rad_s}),
+        Finding::Unresolved {
+            stable_m_s,
+            unstable_m_s,
+            reason,
+            ..
+        } => json!({"stable_m_s": stable_m_s, "unstable_m_s": unstable_m_s, "reason": reason}),
+    };
+    if let (Some(o), Some(e)) = (v.as_object_mut(), extra.as_object()) {
+        o.extend(e.clone());
+    }
+    v
 }
 
 fn flutter_json(f: &FlutterPoint) -> serde_json::Value {
@@ -290,12 +342,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         ),
         (None, None) => None,
     };
+    // The case's range is validated by the model builder (aero.speed_min/max/count).
     let speeds = match &a.speeds {
         Some(t) => parse_speeds(t)?,
-        None => parse_speeds(&format!(
-            "{}:{}:{}",
-            flight.speed_min_m_s, flight.speed_max_m_s, flight.speed_count
-        ))?,
+        None => flight.speeds_m_s(),
     };
     let s = assemble(&model);
     let avail = modal::available(&s);
@@ -326,42 +376,37 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             rho,
         };
         let mut poles = None;
-        let (branches, points) = match a.method {
+        let sweep = match a.method {
             MethodArg::Pk => problem.pk(&speeds, 1e-3)?,
             MethodArg::Statespace => {
                 let c = damping_phys.viscous("the state-space flutter method")?;
                 let sweep =
                     flexwing::aero::statespace_flutter(&model, &s, &modes, c, rho, &speeds, 1e-3)?;
+                let result = sweep.flutter();
                 poles = Some(sweep.poles);
-                (sweep.branches, sweep.points)
+                result
             }
             MethodArg::K => {
                 let k_hi = 1.5 * modes.omega_rad_s[n - 1] * aero.b_ref_m / u_lo;
                 let k_lo = 0.5 * modes.omega_rad_s[0] * aero.b_ref_m / u_hi;
-                let (b, p) = problem.k_method(k_hi, k_lo, speeds.len().max(200), 1e-3)?;
-                (
-                    b,
-                    p.into_iter()
-                        .filter(|f| f.speed_m_s >= u_lo && f.speed_m_s <= u_hi)
-                        .collect(),
-                )
+                problem
+                    .k_method(k_hi, k_lo, speeds.len().max(200), 1e-3)?
+                    .within(u_lo, u_hi)
             }
         };
         let divergence = statics.speed(rho)?;
         Ok(Analysis {
             rho,
             poles,
-            branches,
-            points,
+            sweep,
             divergence,
         })
     };
     if let Some(conditions) = sweep {
-        return run_sweep(&a, opts, &model.title, &conditions, u_hi, &analyse);
+        return run_sweep(&a, opts, &model.title, &conditions, (u_lo, u_hi), &analyse);
     }
     let Analysis {
-        branches,
-        points,
+        sweep,
         divergence,
         poles,
         ..
@@ -373,10 +418,15 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         ),
         || analyse(rho),
     )?;
+    let (branches, points) = (&sweep.branches, &sweep.points);
+    let warnings = sweep.warnings();
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     if let (Some(path), Some(poles)) = (&a.root_locus, &poles) {
         let top = 1.2 * modes.omega_rad_s[n.min(4) - 1];
         plot::save(
-            &plot::root_locus(&model.title, &speeds, poles, &points, top),
+            &plot::root_locus(&model.title, &speeds, poles, points, top),
             path,
             opts.force,
         )?;
@@ -392,7 +442,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "damping",
             "k",
         ]);
-        for b in &branches {
+        for b in branches {
             for i in 0..b.speed_m_s.len() {
                 t.push(vec![
                     (b.mode + 1).to_string(),
@@ -409,7 +459,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     }
     if let Some(path) = &a.plot {
         plot::save(
-            &plot::flutter_diagram(&model.title, &branches, &points),
+            &plot::flutter_diagram(&model.title, branches, points),
             path,
             opts.force,
         )?;
@@ -421,6 +471,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "density_kg_m3": rho,
             "flutter": points.iter().map(flutter_json).collect::<Vec<_>>(),
             "divergence": divergence.map(|u| json!({"speed_m_s": u})),
+            "status": sweep.status(),
+            "stable_everywhere": sweep.stable_everywhere(),
+            "findings": sweep.findings.iter().map(finding_json).collect::<Vec<_>>(),
+            "warnings": warnings,
             "branches": branches.iter().map(|b| json!({"label": b.label, "speed_m_s": b.speed_m_s, "omega_rad_s": b.omega_rad_s, "damping": b.damping, "k": b.k})).collect::<Vec<_>>(),
         }));
         return Ok(());
@@ -429,7 +483,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         "{} — {} method, ρ = {rho:.4} kg/m³, {} modes, b_ref = {} m",
         model.title, method, n, aero.b_ref_m
     );
-    for b in &branches {
+    for b in branches {
         println!("\n  BRANCH {} ({})", b.mode + 1, b.label);
         println!(
             "  {:>10} {:>10} {:>12} {:>10} {:>10}",
@@ -448,10 +502,15 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         }
     }
     println!("\n  FLUTTER SUMMARY");
-    if points.is_empty() {
-        println!("  no flutter below {u_hi} m/s");
+    if sweep.stable_everywhere() {
+        println!("  no flutter: every branch stable at every speed from {u_lo} to {u_hi} m/s");
+    } else if points.is_empty() && sweep.findings.iter().all(|f| !f.is_warning()) {
+        println!("  no flutter crossing from {u_lo} to {u_hi} m/s (see below)");
     }
-    for f in &points {
+    for f in &sweep.findings {
+        println!("  {}", f.message());
+    }
+    for f in points {
         println!(
             "  flutter at {:.3} m/s, {:.3} rad/s ({:.4} Hz), k = {:.4}, branch {} ({})",
             f.speed_m_s,

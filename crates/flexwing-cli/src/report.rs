@@ -5,7 +5,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use flexwing::aero::{AeroModel, Divergence, FlutterProblem, Theory, modal_structural_damping};
+use flexwing::aero::{
+    AeroModel, Divergence, Finding, FlutterProblem, Theory, modal_structural_damping,
+};
 use flexwing::assembly::{assemble, channels, damping_matrix};
 use flexwing::io::{Table, write_atomic};
 use flexwing::model::Model;
@@ -301,12 +303,16 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             rho,
         };
         let speeds = flight.speeds_m_s();
-        let (branches, points) = problem.pk(&speeds, 1e-3)?;
+        let sweep = problem.pk(&speeds, 1e-3)?;
+        let (branches, points) = (&sweep.branches, &sweep.points);
+        for w in sweep.warnings() {
+            eprintln!("warning: {w}");
+        }
         let div = Divergence::new(&model, &s)
             .expect("aerodynamic segments")
             .speed(rho)?;
         let mut t = Table::new(&["kind", "speed_m_s", "omega_rad_s", "f_hz", "k", "branch"]);
-        for f in &points {
+        for f in points {
             t.push(vec![
                 "flutter".into(),
                 num(f.speed_m_s),
@@ -327,17 +333,50 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             ]);
         }
         page.para(&format!("p-k method, Theodorsen strip theory, ρ = {rho} kg/m³, {n} modes, {} speeds from {} to {} m/s.", speeds.len(), speeds[0], speeds[speeds.len() - 1]));
-        if points.is_empty() {
+        for f in &sweep.findings {
+            // Branches unstable at the lowest speed and unresolved crossings as table rows too,
+            // so the table never reads as "no flutter".
+            let (speed, omega) = match f {
+                Finding::UnstableAtLowest {
+                    speed_m_s,
+                    omega_rad_s,
+                    ..
+                } => (num(*speed_m_s), num(*omega_rad_s)),
+                Finding::RealRootCrossing { speed_m_s, .. } => (num(*speed_m_s), "0".into()),
+                Finding::Restabilises {
+                    speed_m_s,
+                    omega_rad_s,
+                    ..
+                } => (num(*speed_m_s), num(*omega_rad_s)),
+                Finding::Unresolved { unstable_m_s, .. } => (num(*unstable_m_s), "-".into()),
+            };
+            t.push(vec![
+                f.kind().into(),
+                speed,
+                omega,
+                "-".into(),
+                "-".into(),
+                f.label().to_string(),
+            ]);
+        }
+        if sweep.stable_everywhere() {
             page.para(&format!(
-                "No flutter below {} m/s.",
+                "No flutter: every branch is stable at every speed up to {} m/s.",
                 speeds[speeds.len() - 1]
             ));
+        }
+        for f in &sweep.findings {
+            page.para(&if f.is_warning() {
+                format!("Warning: {}.", f.message())
+            } else {
+                format!("{}.", f.message())
+            });
         }
         page.table(&dir, "flutter", &t, "Flutter and divergence", usize::MAX);
         page.figure(
             &dir,
             "vg",
-            &plot::flutter_diagram(&model.title, &branches, &points),
+            &plot::flutter_diagram(&model.title, branches, points),
             "V-g and V-f diagrams; circles: flutter points",
             opts,
         )?;

@@ -214,6 +214,7 @@ impl Analysis {
                 "flutter_omega_rad_s",
                 "flutter_branch",
                 "divergence_speed_m_s",
+                "flutter_status",
             ]
             .map(String::from)
             .to_vec(),
@@ -221,7 +222,9 @@ impl Analysis {
     }
 
     /// The result columns at one model; empty strings where there is nothing (no flutter
-    /// in the speed range).
+    /// in the speed range). `flutter_status` says why a flutter column is empty
+    /// ([`crate::aero::FlutterSweep::status`]): with `unstable_at_lowest_speed` the flutter
+    /// speed is below the range and `flutter_branch` names the unstable branch.
     pub fn evaluate(&self, model: &Model) -> Result<Vec<String>, Error> {
         let s = assemble(model);
         match self {
@@ -251,16 +254,25 @@ impl Analysis {
                     g,
                     rho: flight.density_kg_m3,
                 };
-                let (_, points) = problem.pk(&flight.speeds_m_s(), 1e-3)?;
+                let sweep = problem.pk(&flight.speeds_m_s(), 1e-3)?;
                 let div = Divergence::new(model, &s)
                     .expect("checked above: aerodynamic segments")
                     .speed(flight.density_kg_m3)?;
-                let first = points.first();
+                let status = sweep.status();
+                // Below the sweep: no speed, the branch that is already unstable.
+                let below = sweep.findings.iter().find_map(|f| match f {
+                    crate::aero::Finding::UnstableAtLowest {
+                        label, omega_rad_s, ..
+                    } if *omega_rad_s > 0.0 => Some(label.clone()),
+                    _ => None,
+                });
+                let first = sweep.points.first().filter(|_| status == "flutter");
                 Ok(vec![
                     first.map_or(String::new(), |p| p.speed_m_s.to_string()),
                     first.map_or(String::new(), |p| p.omega_rad_s.to_string()),
-                    first.map_or(String::new(), |p| p.label.clone()),
+                    first.map_or(below.unwrap_or_default(), |p| p.label.clone()),
                     div.map_or(String::new(), |d| d.to_string()),
+                    status.to_string(),
                 ])
             }
         }

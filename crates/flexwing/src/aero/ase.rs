@@ -799,16 +799,76 @@ pub struct PoleSweep {
     pub speeds_m_s: Vec<f64>,
     /// Every pole of A at each speed.
     pub poles: Vec<Vec<faer::c64>>,
-    /// One branch per structural mode: from the pole nearest iω_j at the lowest speed, then by
-    /// continuity (nearest pole) speed by speed.
+    /// One branch per structural mode: from iω_j before the lowest speed, then speed by speed
+    /// by a one-to-one assignment ([`assign_poles`]): no two branches share a pole.
     pub branches: Vec<super::Branch>,
     pub points: Vec<super::FlutterPoint>,
+    /// Branches unstable at the lowest speed, real-pole crossings, restabilisations and
+    /// crossings the re-tracking could not resolve.
+    pub findings: Vec<super::Finding>,
 }
 
-/// Open-loop stability boundary of the plant: at each speed the poles of A; flutter where the
-/// largest real part of the oscillatory poles (Im λ > 0) changes sign from negative to
-/// positive, refined by bisection to `tol_m_s`; the point is labelled with the structural mode
-/// its pole comes from at the lowest speed.
+impl PoleSweep {
+    /// The branches, points and findings as a [`super::FlutterSweep`].
+    pub fn flutter(&self) -> super::FlutterSweep {
+        super::FlutterSweep {
+            branches: self.branches.clone(),
+            points: self.points.clone(),
+            findings: self.findings.clone(),
+            range_m_s: (
+                self.speeds_m_s.first().copied().unwrap_or(0.0),
+                self.speeds_m_s.last().copied().unwrap_or(0.0),
+            ),
+        }
+    }
+}
+
+/// One-to-one assignment of `previous` poles (one per branch) to `candidates`: greedy on the
+/// sorted distances |λ − λ_prev|, each candidate used at most once (so two branches never
+/// share a pole). Returns the candidate index for each branch (`None` only when there are
+/// fewer candidates than branches).
+pub fn assign_poles(previous: &[faer::c64], candidates: &[faer::c64]) -> Vec<Option<usize>> {
+    let mut pairs: Vec<(f64, usize, usize)> = previous
+        .iter()
+        .enumerate()
+        .flat_map(|(b, p)| {
+            candidates
+                .iter()
+                .enumerate()
+                .map(move |(c, l)| ((*l - *p).norm(), b, c))
+        })
+        .collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = vec![None; previous.len()];
+    let mut used = vec![false; candidates.len()];
+    for (_, b, c) in pairs {
+        if out[b].is_none() && !used[c] {
+            out[b] = Some(c);
+            used[c] = true;
+        }
+    }
+    out
+}
+
+/// The poles a structural branch can be: the upper half plane and the real axis (each complex
+/// pair once).
+fn branch_candidates(poles: &[faer::c64]) -> Vec<faer::c64> {
+    poles
+        .iter()
+        .filter(|l| l.im >= -1e-9 * l.norm())
+        .map(|l| faer::c64::new(l.re, l.im.abs()))
+        .collect()
+}
+
+fn pole_zeta(l: faer::c64) -> f64 {
+    -l.re / l.norm()
+}
+
+/// Open-loop stability boundary of the plant: at each speed the poles of A, assigned one to
+/// one to the structural branches ([`assign_poles`]); every sign change of a branch's ζ is
+/// refined by bisection to `tol_m_s`, the pole re-tracked from the stable side at each trial
+/// speed. Onsets on an oscillatory pole are flutter points, labelled with the branch's
+/// structural mode; the rest are findings.
 pub fn statespace_flutter(
     model: &Model,
     s: &Structure,
@@ -818,25 +878,11 @@ pub fn statespace_flutter(
     speeds: &[f64],
     tol_m_s: f64,
 ) -> Result<PoleSweep, Error> {
+    use super::{Finding, FlutterPoint};
     use rayon::prelude::*;
     let builder = PlantBuilder::new(model, s, modes, c_struct)?;
     let poles_at =
         |u: f64| -> Result<Vec<faer::c64>, Error> { builder.build(u, rho, &[], &[])?.poles() };
-    let critical = |p: &[faer::c64]| -> faer::c64 {
-        p.iter()
-            .filter(|l| l.im > 1e-6 * l.norm())
-            .copied()
-            .max_by(|a, b| a.re.total_cmp(&b.re))
-            .unwrap_or(faer::c64::new(f64::NEG_INFINITY, 0.0))
-    };
-    let nearest = |poles: &[faer::c64], to: faer::c64| -> faer::c64 {
-        poles
-            .iter()
-            .copied()
-            .filter(|l| l.im > 0.0)
-            .min_by(|a, b| (*a - to).norm().total_cmp(&(*b - to).norm()))
-            .unwrap_or(to)
-    };
     let all: Vec<Vec<faer::c64>> = speeds
         .par_iter()
         .map(|&u| poles_at(u))
@@ -846,67 +892,181 @@ pub fn statespace_flutter(
         .iter()
         .find_map(|s| s.aero)
         .map_or(1.0, |a| a.semichord_m());
-    let mut points = Vec::new();
-    for i in 1..speeds.len() {
-        let (c0, c1) = (critical(&all[i - 1]), critical(&all[i]));
-        if c0.re < 0.0 && c1.re >= 0.0 {
-            let (mut lo, mut hi) = (speeds[i - 1], speeds[i]);
-            let (mut plo, mut phi_) = (c0, c1);
-            while hi - lo > tol_m_s {
-                let mid = 0.5 * (lo + hi);
-                let c = critical(&poles_at(mid)?);
-                if c.re < 0.0 {
-                    (lo, plo) = (mid, c);
-                } else {
-                    (hi, phi_) = (mid, c);
+    let nb = modes.len();
+    let label = |j: usize| format!("{} {}", modes.names[j], modes.labels[j].as_str());
+    // Branch poles speed by speed, one to one.
+    let mut track: Vec<Vec<faer::c64>> = vec![Vec::with_capacity(speeds.len()); nb];
+    let mut cur: Vec<faer::c64> = (0..nb)
+        .map(|j| faer::c64::new(0.0, modes.omega_rad_s[j]))
+        .collect();
+    // From near zero speed to the lowest speed in 20 steps first, so a sweep that starts at
+    // speed assigns each branch the pole its structural mode has become there.
+    if let Some(&u0) = speeds.first() {
+        for i in 1..20 {
+            let cand = branch_candidates(&poles_at(u0 * i as f64 / 20.0)?);
+            for (j, c) in assign_poles(&cur, &cand).into_iter().enumerate() {
+                if let Some(c) = c {
+                    cur[j] = cand[c];
                 }
             }
-            let f = if plo.re != phi_.re {
-                -plo.re / (phi_.re - plo.re)
-            } else {
-                0.5
-            };
-            let speed = lo + f * (hi - lo);
-            let omega = plo.im + f * (phi_.im - plo.im);
-            let mut cur = c1;
-            for poles in all[..i].iter().rev() {
-                cur = nearest(poles, cur);
-            }
-            let branch = (0..modes.len())
-                .min_by(|&a, &b| {
-                    (modes.omega_rad_s[a] - cur.im)
-                        .abs()
-                        .total_cmp(&(modes.omega_rad_s[b] - cur.im).abs())
-                })
-                .unwrap_or(0);
-            points.push(super::FlutterPoint {
-                speed_m_s: speed,
-                omega_rad_s: omega,
-                k: omega * b_ref / speed,
-                branch,
-                label: format!("{} {}", modes.names[branch], modes.labels[branch].as_str()),
-            });
         }
     }
-    let branches = (0..modes.len())
-        .map(|j| {
-            let mut cur = faer::c64::new(0.0, modes.omega_rad_s[j]);
-            let mut b = super::Branch {
-                mode: j,
-                label: format!("{} {}", modes.names[j], modes.labels[j].as_str()),
-                speed_m_s: vec![],
-                omega_rad_s: vec![],
-                damping: vec![],
-                k: vec![],
-            };
-            for (u, poles) in speeds.iter().zip(&all) {
-                cur = nearest(poles, cur);
-                b.speed_m_s.push(*u);
-                b.omega_rad_s.push(cur.im);
-                b.damping.push(-cur.re / cur.norm());
-                b.k.push(cur.im * b_ref / u);
+    for poles in &all {
+        let cand = branch_candidates(poles);
+        let pick = assign_poles(&cur, &cand);
+        for j in 0..nb {
+            if let Some(c) = pick[j] {
+                cur[j] = cand[c];
             }
-            b
+            track[j].push(cur[j]);
+        }
+    }
+    // Follows a pole from (u0, λ0) to u1 by nearest pole, halving steps that move it by more
+    // than 10 % of max(|λ|, 1 % of ω_j).
+    let follow = |j: usize, u0: f64, l0: faer::c64, u1: f64| -> Result<Option<faer::c64>, Error> {
+        let scale = 0.01 * modes.omega_rad_s[j];
+        let span = u1 - u0;
+        let (mut u, mut l, mut step) = (u0, l0, span);
+        while u != u1 {
+            let target = if (u1 - u).abs() <= step.abs() * (1.0 + 1e-12) {
+                u1
+            } else {
+                u + step
+            };
+            let cand = branch_candidates(&poles_at(target)?);
+            let Some(next) = cand
+                .iter()
+                .copied()
+                .min_by(|a, b| (*a - l).norm().total_cmp(&(*b - l).norm()))
+            else {
+                return Ok(None);
+            };
+            if (next - l).norm() <= 0.1 * l.norm().max(next.norm()).max(scale) {
+                (u, l) = (target, next);
+                step *= 2.0;
+            } else {
+                step *= 0.5;
+                if step.abs() < 1e-6 * span.abs() {
+                    return Ok(None);
+                }
+            }
+        }
+        Ok(Some(l))
+    };
+    let mut points = Vec::new();
+    let mut findings = Vec::new();
+    for j in 0..nb {
+        let t = &track[j];
+        if let Some(&l) = t.first()
+            && pole_zeta(l) < 0.0
+        {
+            findings.push(Finding::UnstableAtLowest {
+                branch: j,
+                label: label(j),
+                speed_m_s: speeds[0],
+                damping: pole_zeta(l),
+                omega_rad_s: l.im,
+                crossing_m_s: None,
+            });
+        }
+        for i in 1..t.len() {
+            let (z0, z1) = (pole_zeta(t[i - 1]), pole_zeta(t[i]));
+            let onset = z0 >= 0.0 && z1 < 0.0;
+            if !(onset || (z0 < 0.0 && z1 >= 0.0)) {
+                continue;
+            }
+            let (si, ui) = if onset { (i - 1, i) } else { (i, i - 1) };
+            let (mut us, mut uu, mut ls) = (speeds[si], speeds[ui], t[si]);
+            let unresolved = |why: String| Finding::Unresolved {
+                branch: j,
+                label: label(j),
+                stable_m_s: speeds[si],
+                unstable_m_s: speeds[ui],
+                reason: why,
+            };
+            let Some(mut lu) = follow(j, us, ls, uu)? else {
+                findings.push(unresolved(format!(
+                    "the pole stable at {us} m/s cannot be followed continuously to {uu} m/s"
+                )));
+                continue;
+            };
+            if pole_zeta(lu) >= 0.0 {
+                findings.push(unresolved(format!(
+                    "the pole stable at {us} m/s stays stable when re-tracked to {uu} m/s; \
+                     the branch jumped to another pole there"
+                )));
+                continue;
+            }
+            let mut lost = false;
+            while (uu - us).abs() > tol_m_s {
+                let mid = 0.5 * (us + uu);
+                let Some(l) = follow(j, us, ls, mid)? else {
+                    lost = true;
+                    break;
+                };
+                if pole_zeta(l) >= 0.0 {
+                    (us, ls) = (mid, l);
+                } else {
+                    (uu, lu) = (mid, l);
+                }
+            }
+            let real = |l: faer::c64| l.im.abs() <= 1e-6 * l.norm();
+            let (zs, zu) = (pole_zeta(ls), pole_zeta(lu));
+            if lost {
+                findings.push(unresolved(format!(
+                    "the pole cannot be followed continuously beyond {us} m/s"
+                )));
+            } else if real(ls) && real(lu) {
+                findings.push(Finding::RealRootCrossing {
+                    branch: j,
+                    label: label(j),
+                    speed_m_s: 0.5 * (us + uu),
+                });
+            } else if (zs - zu).abs() > super::flutter::MAX_BRACKET_ZETA_STEP {
+                findings.push(unresolved(format!(
+                    "ζ jumps from {zs:.4} to {zu:.4} between {us:.4} and {uu:.4} m/s"
+                )));
+            } else {
+                // ζ = 0 of the pole: Re λ by linear interpolation inside the final bracket.
+                let f = if ls.re != lu.re {
+                    -ls.re / (lu.re - ls.re)
+                } else {
+                    0.5
+                };
+                let speed = us + f * (uu - us);
+                let omega = ls.im + f * (lu.im - ls.im);
+                if onset {
+                    points.push(FlutterPoint {
+                        speed_m_s: speed,
+                        omega_rad_s: omega,
+                        k: omega * b_ref / speed,
+                        branch: j,
+                        label: label(j),
+                    });
+                } else {
+                    findings.push(Finding::Restabilises {
+                        branch: j,
+                        label: label(j),
+                        speed_m_s: speed,
+                        omega_rad_s: omega,
+                    });
+                }
+            }
+        }
+    }
+    points.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
+    let branches = (0..nb)
+        .map(|j| super::Branch {
+            mode: j,
+            label: label(j),
+            speed_m_s: speeds.to_vec(),
+            omega_rad_s: track[j].iter().map(|l| l.im).collect(),
+            damping: track[j].iter().map(|l| pole_zeta(*l)).collect(),
+            k: track[j]
+                .iter()
+                .zip(speeds)
+                .map(|(l, u)| l.im * b_ref / u)
+                .collect(),
         })
         .collect();
     Ok(PoleSweep {
@@ -914,6 +1074,7 @@ pub fn statespace_flutter(
         poles: all,
         branches,
         points,
+        findings,
     })
 }
 

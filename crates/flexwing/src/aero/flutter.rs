@@ -26,9 +26,14 @@ use crate::error::Error;
 use crate::modal::Modes;
 use crate::model::Model;
 
-/// Largest change of ζ between neighbouring speeds that still counts as one continuous branch
-/// at a flutter crossing.
-pub const MAX_ZETA_JUMP: f64 = 0.2;
+/// Continuity of one re-tracking step: the eigenvector's MAC with the previous step's at least
+/// this, and |Δp| at most [`TRACK_MAX_DP`] × max(|p|, 1 % of the branch's structural ω).
+pub const TRACK_MIN_MAC: f64 = 0.9;
+/// See [`TRACK_MIN_MAC`].
+pub const TRACK_MAX_DP: f64 = 0.1;
+/// A refined crossing is a smooth flutter crossing when ζ changes by at most this across the
+/// final bracket (width = the speed tolerance); a larger change is a root that jumped.
+pub const MAX_BRACKET_ZETA_STEP: f64 = 0.02;
 
 /// Frequency at which the aerodynamics of a root p are evaluated: ω = |Im p|, but no less than
 /// 1 % of |p|. Strip theory is a harmonic theory; for a nearly real (overdamped) root its
@@ -61,6 +66,261 @@ pub struct FlutterPoint {
     pub k: f64,
     pub branch: usize,
     pub label: String,
+}
+
+/// What a sweep found besides its refined flutter points: everything a bare "no flutter" would
+/// hide. Branch indices are 0-based like [`FlutterPoint::branch`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Finding {
+    /// ζ < 0 on this branch already at the lowest speed of the sweep: its flutter (or
+    /// divergence) speed lies below the sweep. `crossing_m_s` is that speed where the method
+    /// found it anyway (the k method covers lower speeds than the sweep).
+    UnstableAtLowest {
+        branch: usize,
+        label: String,
+        speed_m_s: f64,
+        damping: f64,
+        omega_rad_s: f64,
+        crossing_m_s: Option<f64>,
+    },
+    /// A real (non-oscillatory) root crossing zero: static divergence as the dynamic method
+    /// sees it, refined like a flutter point.
+    RealRootCrossing {
+        branch: usize,
+        label: String,
+        speed_m_s: f64,
+    },
+    /// The branch becomes stable again (ζ from < 0 to ≥ 0) at this speed.
+    Restabilises {
+        branch: usize,
+        label: String,
+        speed_m_s: f64,
+        omega_rad_s: f64,
+    },
+    /// ζ changes sign between two speeds of the sweep but the root could not be re-tracked
+    /// continuously from the stable side: the instability is real (some root is unstable at
+    /// `unstable_m_s`), its onset speed is not known.
+    Unresolved {
+        branch: usize,
+        label: String,
+        stable_m_s: f64,
+        unstable_m_s: f64,
+        reason: String,
+    },
+}
+
+impl Finding {
+    pub fn branch(&self) -> usize {
+        match self {
+            Finding::UnstableAtLowest { branch, .. }
+            | Finding::RealRootCrossing { branch, .. }
+            | Finding::Restabilises { branch, .. }
+            | Finding::Unresolved { branch, .. } => *branch,
+        }
+    }
+    pub fn label(&self) -> &str {
+        match self {
+            Finding::UnstableAtLowest { label, .. }
+            | Finding::RealRootCrossing { label, .. }
+            | Finding::Restabilises { label, .. }
+            | Finding::Unresolved { label, .. } => label,
+        }
+    }
+    /// A short machine name: `unstable_at_lowest_speed`, `real_root_crossing`,
+    /// `restabilises`, `unresolved_crossing`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Finding::UnstableAtLowest { .. } => "unstable_at_lowest_speed",
+            Finding::RealRootCrossing { .. } => "real_root_crossing",
+            Finding::Restabilises { .. } => "restabilises",
+            Finding::Unresolved { .. } => "unresolved_crossing",
+        }
+    }
+    /// Whether the user must be warned: the flutter speed is unknown (below the sweep or not
+    /// resolved).
+    pub fn is_warning(&self) -> bool {
+        matches!(
+            self,
+            Finding::UnstableAtLowest { .. } | Finding::Unresolved { .. }
+        )
+    }
+    /// One sentence for the text output and the warnings.
+    pub fn message(&self) -> String {
+        let who = format!("branch {} ({})", self.branch() + 1, self.label());
+        match self {
+            Finding::UnstableAtLowest {
+                speed_m_s,
+                damping,
+                omega_rad_s,
+                crossing_m_s,
+                ..
+            } => {
+                let at = match crossing_m_s {
+                    Some(u) => format!("; it crosses ζ = 0 at {u:.3} m/s, below the sweep"),
+                    None if *omega_rad_s <= 0.0 => {
+                        "; a real root: divergence speed below the sweep".to_string()
+                    }
+                    None => "; flutter speed below the sweep".to_string(),
+                };
+                let zeta = if damping.is_finite() {
+                    format!("ζ = {damping:.4}, ")
+                } else {
+                    String::new()
+                };
+                format!(
+                    "{who} unstable at the lowest speed {speed_m_s} m/s ({zeta}{omega_rad_s:.3} rad/s){at}"
+                )
+            }
+            Finding::RealRootCrossing { speed_m_s, .. } => {
+                format!("{who}: a real root crosses zero at {speed_m_s:.3} m/s (static divergence)")
+            }
+            Finding::Restabilises {
+                speed_m_s,
+                omega_rad_s,
+                ..
+            } => format!("{who} stable again from {speed_m_s:.3} m/s ({omega_rad_s:.3} rad/s)"),
+            Finding::Unresolved {
+                stable_m_s,
+                unstable_m_s,
+                reason,
+                ..
+            } => format!(
+                "{who}: ζ changes sign between {stable_m_s} and {unstable_m_s} m/s but the crossing could not be resolved ({reason}); refine the speed grid"
+            ),
+        }
+    }
+}
+
+/// The result of a flutter sweep.
+#[derive(Debug, Clone)]
+pub struct FlutterSweep {
+    pub branches: Vec<Branch>,
+    /// Refined flutter onsets (ζ from ≥ 0 to < 0 on an oscillatory root), ascending speed.
+    pub points: Vec<FlutterPoint>,
+    /// Every other sign change and every branch unstable at the lowest speed.
+    pub findings: Vec<Finding>,
+    /// The speed range the result covers (m/s).
+    pub range_m_s: (f64, f64),
+}
+
+impl FlutterSweep {
+    /// True only when every branch is stable (ζ ≥ 0) at every speed and nothing crossed: the
+    /// only case in which "no flutter" may be said.
+    pub fn stable_everywhere(&self) -> bool {
+        self.points.is_empty()
+            && self.findings.is_empty()
+            && self.branches.iter().all(|b| {
+                b.speed_m_s
+                    .iter()
+                    .zip(&b.damping)
+                    .filter(|(u, _)| (self.range_m_s.0..=self.range_m_s.1).contains(*u))
+                    .all(|(_, z)| *z >= 0.0)
+            })
+    }
+    /// The findings the user must see on stderr.
+    pub fn warnings(&self) -> Vec<String> {
+        self.findings
+            .iter()
+            .filter(|f| f.is_warning())
+            .map(Finding::message)
+            .collect()
+    }
+    /// The lowest speed at which the sweep knows the wing is unstable by flutter: a refined
+    /// point, or the lowest speed of the sweep when an oscillatory branch is already unstable
+    /// there (`below_sweep` true).
+    pub fn first_instability(&self) -> Option<(f64, bool)> {
+        let low = self
+            .findings
+            .iter()
+            .filter_map(|f| match f {
+                Finding::UnstableAtLowest {
+                    speed_m_s,
+                    omega_rad_s,
+                    ..
+                } if *omega_rad_s > 0.0 => Some(*speed_m_s),
+                _ => None,
+            })
+            .fold(f64::INFINITY, f64::min);
+        if low.is_finite() {
+            return Some((low, true));
+        }
+        self.points.first().map(|p| (p.speed_m_s, false))
+    }
+    /// One word for the whole sweep, in this order of precedence: `unstable_at_lowest_speed`
+    /// (an oscillatory branch is unstable at the lowest speed), `flutter` (the lowest
+    /// instability is a refined flutter point), `unresolved` (a sign change could not be
+    /// refined below any flutter point), `real_root_crossing` (only a real root crosses zero:
+    /// divergence), `stable` (every branch stable at every speed).
+    pub fn status(&self) -> &'static str {
+        if matches!(self.first_instability(), Some((_, true))) {
+            return "unstable_at_lowest_speed";
+        }
+        let first_unresolved = self
+            .findings
+            .iter()
+            .filter_map(|f| match f {
+                Finding::Unresolved {
+                    stable_m_s,
+                    unstable_m_s,
+                    ..
+                } => Some(stable_m_s.min(*unstable_m_s)),
+                _ => None,
+            })
+            .fold(f64::INFINITY, f64::min);
+        match self.points.first() {
+            Some(p) if p.speed_m_s <= first_unresolved => "flutter",
+            _ if first_unresolved.is_finite() => "unresolved",
+            Some(_) => "flutter",
+            None if self.stable_everywhere() => "stable",
+            None if self
+                .findings
+                .iter()
+                .any(|f| matches!(f, Finding::UnstableAtLowest { .. })) =>
+            {
+                "unstable_at_lowest_speed"
+            }
+            None => "real_root_crossing",
+        }
+    }
+
+    /// The result restricted to speeds `u_lo..=u_hi` (the k method's branches span other
+    /// speeds): a flutter point below `u_lo` on a branch that does not restabilise before
+    /// `u_lo` becomes [`Finding::UnstableAtLowest`] with its crossing speed; points and findings
+    /// above `u_hi` are dropped.
+    pub fn within(mut self, u_lo: f64, u_hi: f64) -> FlutterSweep {
+        let mut findings = Vec::new();
+        for p in self.points.iter().filter(|p| p.speed_m_s < u_lo) {
+            let recovered = self.findings.iter().any(|f| {
+                matches!(f, Finding::Restabilises { branch, speed_m_s, .. }
+                    if *branch == p.branch && *speed_m_s > p.speed_m_s && *speed_m_s <= u_lo)
+            });
+            if !recovered {
+                findings.push(Finding::UnstableAtLowest {
+                    branch: p.branch,
+                    label: p.label.clone(),
+                    speed_m_s: u_lo,
+                    damping: f64::NAN,
+                    omega_rad_s: p.omega_rad_s,
+                    crossing_m_s: Some(p.speed_m_s),
+                });
+            }
+        }
+        let inside = |u: f64| (u_lo..=u_hi).contains(&u);
+        self.points.retain(|p| inside(p.speed_m_s));
+        findings.extend(self.findings.into_iter().filter(|f| match f {
+            Finding::RealRootCrossing { speed_m_s, .. }
+            | Finding::Restabilises { speed_m_s, .. } => inside(*speed_m_s),
+            Finding::UnstableAtLowest { speed_m_s, .. } => *speed_m_s <= u_hi,
+            Finding::Unresolved { stable_m_s, .. } => *stable_m_s <= u_hi,
+        }));
+        self.findings = findings;
+        self.range_m_s = (u_lo, u_hi);
+        self
+    }
+    fn sort(&mut self) {
+        self.points
+            .sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,6 +358,13 @@ impl Root {
             vec,
         }
     }
+}
+
+/// A sign change of ζ refined by [`FlutterProblem::refine`].
+enum Crossing {
+    Flutter { speed: f64, omega: f64 },
+    RealRoot { speed: f64 },
+    Unresolved(String),
 }
 
 fn mac(a: &[c64], b: &[c64]) -> f64 {
@@ -272,26 +539,69 @@ impl FlutterProblem<'_> {
         }
     }
 
-    /// p-k sweep over `speeds` (ascending) for every mode branch; flutter points refined to
-    /// `tol_m_s`.
-    pub fn pk(
-        &self,
-        speeds: &[f64],
-        tol_m_s: f64,
-    ) -> Result<(Vec<Branch>, Vec<FlutterPoint>), Error> {
+    /// p-k sweep over `speeds` (ascending) for every mode branch. Every sign change of a
+    /// branch's ζ between neighbouring speeds is refined to `tol_m_s` by bisection, the root
+    /// re-tracked from the stable side at each trial speed (never interpolated across a jump):
+    /// onsets on an oscillatory root are flutter points, the others are [`Finding`]s, as are
+    /// branches unstable at the lowest speed and crossings the re-tracking cannot follow.
+    pub fn pk(&self, speeds: &[f64], tol_m_s: f64) -> Result<FlutterSweep, Error> {
         use rayon::prelude::*;
-        let per_branch: Vec<(Branch, Vec<FlutterPoint>)> = (0..self.n())
+        let per_branch: Vec<(Branch, Vec<FlutterPoint>, Vec<Finding>)> = (0..self.n())
             .into_par_iter()
             .map(|mode| self.pk_branch(mode, speeds, tol_m_s))
             .collect::<Result<_, _>>()?;
-        let mut branches = Vec::with_capacity(per_branch.len());
-        let mut points = Vec::new();
-        for (b, p) in per_branch {
-            branches.push(b);
-            points.extend(p);
+        let mut out = FlutterSweep {
+            branches: Vec::with_capacity(per_branch.len()),
+            points: Vec::new(),
+            findings: Vec::new(),
+            range_m_s: (
+                speeds.first().copied().unwrap_or(0.0),
+                speeds.last().copied().unwrap_or(0.0),
+            ),
+        };
+        for (b, p, f) in per_branch {
+            out.branches.push(b);
+            out.points.extend(p);
+            out.findings.extend(f);
         }
-        points.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
-        Ok((branches, points))
+        out.sort();
+        Ok(out)
+    }
+
+    /// Whether `b` continues `a` on one branch (see [`TRACK_MIN_MAC`]); `scale` is the
+    /// branch's structural ω.
+    fn continuous(a: &Root, b: &Root, scale: f64) -> bool {
+        let size = a.p.norm().max(b.p.norm()).max(0.01 * scale);
+        mac(&a.vec, &b.vec) >= TRACK_MIN_MAC && (b.p - a.p).norm() <= TRACK_MAX_DP * size
+    }
+
+    /// Follows the root `from` at speed `u0` continuously to speed `u1` (either direction),
+    /// halving the step where a step is not continuous; `None` when the step falls below
+    /// 1e-6 of the interval (the root cannot be followed).
+    fn track(&self, mode: usize, u0: f64, from: &Root, u1: f64) -> Result<Option<Root>, Error> {
+        let scale = self.modes.omega_rad_s[mode];
+        let span = u1 - u0;
+        let (mut u, mut r) = (u0, from.clone());
+        let mut step = span;
+        while u != u1 {
+            let target = if (u1 - u).abs() <= step.abs() * (1.0 + 1e-12) {
+                u1
+            } else {
+                u + step
+            };
+            let cand = self.pk_solve(target, &r)?;
+            if Self::continuous(&r, &cand, scale) {
+                u = target;
+                r = cand;
+                step *= 2.0;
+            } else {
+                step *= 0.5;
+                if step.abs() < 1e-6 * span.abs() {
+                    return Ok(None);
+                }
+            }
+        }
+        Ok(Some(r))
     }
 
     /// One branch of the p-k sweep, from structural mode `mode`, with its flutter crossings.
@@ -300,74 +610,158 @@ impl FlutterProblem<'_> {
         mode: usize,
         speeds: &[f64],
         tol_m_s: f64,
-    ) -> Result<(Branch, Vec<FlutterPoint>), Error> {
+    ) -> Result<(Branch, Vec<FlutterPoint>, Vec<Finding>), Error> {
         let mut b = self.empty_branch(mode);
-        let mut points = Vec::new();
+        let mut roots: Vec<Root> = Vec::with_capacity(speeds.len());
         let mut prev = self.start(mode);
         let mut prev_u = 0.0;
+        // A sweep that starts at speed: follow the structural mode continuously from 5 % of the
+        // lowest speed, so the branch at the lowest speed is this mode's root.
+        if let Some(&u0) = speeds.first() {
+            let ua = 0.05 * u0;
+            let ra = self.pk_solve(ua, &prev)?;
+            if let Some(r) = self.track(mode, ua, &ra, u0)? {
+                prev = r;
+                prev_u = u0;
+            }
+        }
         // The root two speeds back, for a linear extrapolation of the starting guess.
         let mut before: Option<(f64, c64)> = None;
         for &u in speeds {
             let mut guess = prev.clone();
-            if let Some((u0, p0)) = before {
+            if let Some((u0, p0)) = before
+                && prev_u != u0
+            {
                 guess.p = prev.p + (prev.p - p0) * ((u - prev_u) / (prev_u - u0));
             }
-            let root = self.pk_solve(u, &guess)?;
+            let root = if u == prev_u {
+                prev.clone()
+            } else {
+                self.pk_solve(u, &guess)?
+            };
             before = Some((prev_u, prev.p));
-            // A flutter crossing passes smoothly through ζ = 0. A jump larger than MAX_ZETA_JUMP
-            // between neighbouring speeds is a real root passing through zero (divergence,
-            // ζ from +1 to −1) or a branch that lost its root: reported elsewhere or not at all.
-            if let Some(last) = b.damping.last()
-                && *last >= 0.0
-                && root.zeta < 0.0
-                && *last - root.zeta < MAX_ZETA_JUMP
-            {
-                points.push(self.refine(mode, &b.label, prev_u, u, &prev, tol_m_s)?);
-            }
             b.speed_m_s.push(u);
             b.omega_rad_s.push(root.omega);
             b.damping.push(root.zeta);
             b.k.push(root.omega * self.aero.b_ref_m / u);
+            roots.push(root.clone());
             prev = root;
             prev_u = u;
         }
-        Ok((b, points))
-    }
-
-    /// Bisection on speed between a stable `lo` and an unstable `hi`.
-    fn refine(
-        &self,
-        branch: usize,
-        label: &str,
-        mut lo: f64,
-        mut hi: f64,
-        at_lo: &Root,
-        tol: f64,
-    ) -> Result<FlutterPoint, Error> {
-        let mut root_lo = at_lo.clone();
-        let mut root_hi = self.pk_solve(hi, at_lo)?;
-        while hi - lo > tol {
-            let mid = 0.5 * (lo + hi);
-            let r = self.pk_solve(mid, &root_lo)?;
-            if r.zeta >= 0.0 {
-                lo = mid;
-                root_lo = r;
-            } else {
-                hi = mid;
-                root_hi = r;
+        let mut points = Vec::new();
+        let mut findings = Vec::new();
+        if let Some(r) = roots.first()
+            && r.zeta < 0.0
+        {
+            findings.push(Finding::UnstableAtLowest {
+                branch: mode,
+                label: b.label.clone(),
+                speed_m_s: speeds[0],
+                damping: r.zeta,
+                omega_rad_s: r.omega.abs(),
+                crossing_m_s: None,
+            });
+        }
+        for i in 1..roots.len() {
+            let (z0, z1) = (roots[i - 1].zeta, roots[i].zeta);
+            let onset = z0 >= 0.0 && z1 < 0.0;
+            let recovery = z0 < 0.0 && z1 >= 0.0;
+            if !(onset || recovery) {
+                continue;
+            }
+            // Bisection from the stable side.
+            let (s, u) = if onset { (i - 1, i) } else { (i, i - 1) };
+            match self.refine(mode, speeds[s], &roots[s], speeds[u], tol_m_s)? {
+                Crossing::Flutter { speed, omega } => {
+                    if onset {
+                        points.push(FlutterPoint {
+                            speed_m_s: speed,
+                            omega_rad_s: omega,
+                            k: omega * self.aero.b_ref_m / speed,
+                            branch: mode,
+                            label: b.label.clone(),
+                        });
+                    } else {
+                        findings.push(Finding::Restabilises {
+                            branch: mode,
+                            label: b.label.clone(),
+                            speed_m_s: speed,
+                            omega_rad_s: omega,
+                        });
+                    }
+                }
+                Crossing::RealRoot { speed } => findings.push(Finding::RealRootCrossing {
+                    branch: mode,
+                    label: b.label.clone(),
+                    speed_m_s: speed,
+                }),
+                Crossing::Unresolved(reason) => findings.push(Finding::Unresolved {
+                    branch: mode,
+                    label: b.label.clone(),
+                    stable_m_s: speeds[s],
+                    unstable_m_s: speeds[u],
+                    reason,
+                }),
             }
         }
+        Ok((b, points, findings))
+    }
+
+    /// Bisection on speed between a stable speed `us` (root `at_s`) and an unstable speed `uu`
+    /// (either order), each trial root re-tracked from the current stable-side root.
+    fn refine(
+        &self,
+        mode: usize,
+        mut us: f64,
+        at_s: &Root,
+        mut uu: f64,
+        tol: f64,
+    ) -> Result<Crossing, Error> {
+        let mut rs = at_s.clone();
+        let Some(mut ru) = self.track(mode, us, &rs, uu)? else {
+            return Ok(Crossing::Unresolved(format!(
+                "the root stable at {us} m/s cannot be followed continuously to {uu} m/s"
+            )));
+        };
+        if ru.zeta >= 0.0 {
+            return Ok(Crossing::Unresolved(format!(
+                "the root stable at {us} m/s stays stable when re-tracked to {uu} m/s \
+                 (ζ = {:.4}, {:.3} rad/s); the sweep jumped to another root there",
+                ru.zeta, ru.omega
+            )));
+        }
+        while (uu - us).abs() > tol {
+            let mid = 0.5 * (us + uu);
+            let Some(r) = self.track(mode, us, &rs, mid)? else {
+                return Ok(Crossing::Unresolved(format!(
+                    "the root cannot be followed continuously from {us} to {mid} m/s"
+                )));
+            };
+            if r.zeta >= 0.0 {
+                us = mid;
+                rs = r;
+            } else {
+                uu = mid;
+                ru = r;
+            }
+        }
+        let real = |r: &Root| r.p.im.abs() <= 1e-6 * r.p.norm();
+        if real(&rs) && real(&ru) {
+            return Ok(Crossing::RealRoot {
+                speed: 0.5 * (us + uu),
+            });
+        }
+        let (z0, z1) = (rs.zeta, ru.zeta);
+        if z0 - z1 > MAX_BRACKET_ZETA_STEP {
+            return Ok(Crossing::Unresolved(format!(
+                "ζ jumps from {z0:.4} to {z1:.4} between {us:.4} and {uu:.4} m/s"
+            )));
+        }
         // Linear interpolation of ζ = 0 inside the final bracket.
-        let (z0, z1) = (root_lo.zeta, root_hi.zeta);
         let f = if z0 != z1 { z0 / (z0 - z1) } else { 0.5 };
-        let speed = lo + f * (hi - lo);
-        let omega = root_lo.omega + f * (root_hi.omega - root_lo.omega);
-        Ok(FlutterPoint {
-            speed_m_s: speed,
-            omega_rad_s: omega,
-            k: omega * self.aero.b_ref_m / speed,
-            branch,
-            label: label.to_string(),
+        Ok(Crossing::Flutter {
+            speed: us + f * (uu - us),
+            omega: rs.omega + f * (ru.omega - rs.omega),
         })
     }
 
@@ -396,14 +790,17 @@ impl FlutterProblem<'_> {
     }
 
     /// k-method sweep, k descending from `k_hi` to `k_lo` (speed ascending); flutter where
-    /// g crosses the structural g (from below), refined by bisection on k to `tol_m_s` in speed.
+    /// g crosses the structural g from below, refined by bisection on k to `tol_m_s` in speed;
+    /// a crossing back is a [`Finding::Restabilises`], a branch above the structural g at `k_hi`
+    /// a [`Finding::UnstableAtLowest`]. See [`FlutterSweep::within`] to restrict the result
+    /// to a speed range.
     pub fn k_method(
         &self,
         k_hi: f64,
         k_lo: f64,
         points_n: usize,
         tol_m_s: f64,
-    ) -> Result<(Vec<Branch>, Vec<FlutterPoint>), Error> {
+    ) -> Result<FlutterSweep, Error> {
         let n = self.n();
         let ks: Vec<f64> = (0..points_n)
             .map(|i| k_hi * (k_lo / k_hi).powf(i as f64 / (points_n - 1) as f64))
@@ -412,6 +809,7 @@ impl FlutterProblem<'_> {
         let mut prev: Vec<Vec<c64>> = (0..n).map(|m| self.start(m).vec).collect();
         let mut prev_g = vec![f64::NAN; n];
         let mut points = Vec::new();
+        let mut findings = Vec::new();
         for (ik, &k) in ks.iter().enumerate() {
             let roots = self.k_roots(k)?;
             let mut used = vec![false; roots.len()];
@@ -428,6 +826,16 @@ impl FlutterProblem<'_> {
                 used[best] = true;
                 let (g, omega, vec) = roots[best].clone();
                 let u = omega * self.aero.b_ref_m / k;
+                if ik == 0 && g - self.g >= 0.0 {
+                    findings.push(Finding::UnstableAtLowest {
+                        branch: br,
+                        label: branches[br].label.clone(),
+                        speed_m_s: u,
+                        damping: -g / 2.0,
+                        omega_rad_s: omega,
+                        crossing_m_s: None,
+                    });
+                }
                 if ik > 0 && prev_g[br] - self.g < 0.0 && g - self.g >= 0.0 {
                     points.push(self.refine_k(
                         br,
@@ -438,6 +846,16 @@ impl FlutterProblem<'_> {
                         tol_m_s,
                     )?);
                 }
+                if ik > 0 && prev_g[br] - self.g >= 0.0 && g - self.g < 0.0 {
+                    let f =
+                        self.refine_k(br, &branches[br].label, k, ks[ik - 1], &prev[br], tol_m_s)?;
+                    findings.push(Finding::Restabilises {
+                        branch: br,
+                        label: f.label,
+                        speed_m_s: f.speed_m_s,
+                        omega_rad_s: f.omega_rad_s,
+                    });
+                }
                 prev_g[br] = g;
                 prev[br] = vec;
                 let b = &mut branches[br];
@@ -447,8 +865,20 @@ impl FlutterProblem<'_> {
                 b.k.push(k);
             }
         }
-        points.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
-        Ok((branches, points))
+        let range_m_s = branches
+            .iter()
+            .flat_map(|b| b.speed_m_s.iter().copied())
+            .fold((f64::INFINITY, 0.0_f64), |(lo, hi), u| {
+                (lo.min(u), hi.max(u))
+            });
+        let mut out = FlutterSweep {
+            branches,
+            points,
+            findings,
+            range_m_s,
+        };
+        out.sort();
+        Ok(out)
     }
 
     fn refine_k(

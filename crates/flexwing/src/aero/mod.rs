@@ -12,7 +12,8 @@ pub mod theodorsen;
 
 pub use ase::{PlantInput, PlantOutput, default_channels, plant, statespace_flutter};
 pub use flutter::{
-    Branch, Divergence, FlutterPoint, FlutterProblem, Method, modal_structural_damping,
+    Branch, Divergence, Finding, FlutterPoint, FlutterProblem, FlutterSweep, Method,
+    modal_structural_damping,
 };
 pub use strip::AeroModel;
 pub use theodorsen::{Theory, theodorsen};

@@ -94,6 +94,10 @@ pub struct Actuator {
     pub max_rate_rad_s: Option<f64>,
 }
 
+/// Largest flight speed a case or `--speeds` may ask for (m/s): far above any subsonic strip
+/// theory, low enough that U², ρU² and k = ωb/U stay well inside f64.
+pub const MAX_SPEED_M_S: f64 = 1e5;
+
 /// Flight condition and default speed sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Flight {
@@ -503,6 +507,20 @@ fn validate_flight(a: &AeroSpec) -> Result<Flight, InputError> {
     };
     let speed_min_m_s = positive(a.speed_min.unwrap_or(10.0), "aero.speed_min", "m/s")?;
     let speed_max_m_s = positive(a.speed_max.unwrap_or(300.0), "aero.speed_max", "m/s")?;
+    for (v, field) in [
+        (speed_min_m_s, "aero.speed_min"),
+        (speed_max_m_s, "aero.speed_max"),
+    ] {
+        if v > MAX_SPEED_M_S {
+            return Err(InputError::new(
+                field,
+                format!("must be <= {MAX_SPEED_M_S} m/s, got {v} m/s"),
+            )
+            .hint(format!(
+                "flight speeds are 0 < speed_min < speed_max <= {MAX_SPEED_M_S} m/s"
+            )));
+        }
+    }
     if speed_max_m_s <= speed_min_m_s {
         return Err(InputError::new(
             "aero.speed_max",
