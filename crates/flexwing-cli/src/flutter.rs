@@ -503,7 +503,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     }
     println!("\n  FLUTTER SUMMARY");
     if sweep.stable_everywhere() {
-        println!("  no flutter: every branch stable at every speed from {u_lo} to {u_hi} m/s");
+        println!(
+            "  no flutter below {u_hi} m/s: every branch stable at every speed from {u_lo} m/s"
+        );
     } else if points.is_empty() && sweep.findings.iter().all(|f| !f.is_warning()) {
         println!("  no flutter crossing from {u_lo} to {u_hi} m/s (see below)");
     }

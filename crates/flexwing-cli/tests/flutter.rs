@@ -171,3 +171,176 @@ fn density_and_altitude_sweeps() {
         assert!(stderr(&o).contains(bad[0]));
     }
 }
+
+/// Issue 11 §3: `--speeds 50:300:5` jumps ζ of branch 2 from +0.072 to −0.129 in one step; it
+/// was dropped as a "jump" and the run said "no flutter below 300 m/s". Now the crossing is
+/// refined by re-tracking and agrees with the default fine grid (137.002 m/s, validated against
+/// Goland's 137.2 m/s in the library tests) for every method.
+#[test]
+fn coarse_grid_does_not_miss_goland_flutter() {
+    for method in ["pk", "k", "statespace"] {
+        let fine = run(&["flutter", &goland(), "--method", method, "--json"]);
+        let coarse = run(&[
+            "flutter",
+            &goland(),
+            "--method",
+            method,
+            "--speeds",
+            "50:300:5",
+            "--json",
+        ]);
+        assert!(coarse.status.success(), "{method}: {}", stderr(&coarse));
+        let v: serde_json::Value = serde_json::from_slice(&coarse.stdout).unwrap();
+        let w: serde_json::Value = serde_json::from_slice(&fine.stdout).unwrap();
+        let (uc, uf) = (
+            v["flutter"][0]["speed_m_s"].as_f64().unwrap(),
+            w["flutter"][0]["speed_m_s"].as_f64().unwrap(),
+        );
+        eprintln!("{method}: coarse {uc:.4} m/s, fine {uf:.4} m/s");
+        // Both are bisections to 1e-3 m/s of the same re-tracked root.
+        assert!((uc - uf).abs() < 1e-2, "{method}: {uc} vs {uf}");
+        assert_eq!(v["flutter"][0]["branch"], 2, "{method}");
+        assert_eq!(v["status"], "flutter", "{method}");
+        assert_eq!(v["stable_everywhere"], false);
+        let text = stdout(&run(&[
+            "flutter",
+            &goland(),
+            "--method",
+            method,
+            "--speeds",
+            "50:300:5",
+        ]));
+        assert!(!text.contains("no flutter"), "{method}: {text}");
+    }
+}
+
+/// Issue 11 §3: a sweep that starts above the flutter speed (150 m/s) reported "no flutter".
+/// Now branch 2 (1T) is reported unstable at the lowest speed in the text, on stderr and in
+/// JSON, for every method.
+#[test]
+fn branch_unstable_at_the_lowest_speed_is_reported() {
+    for method in ["pk", "k", "statespace"] {
+        let args = [
+            "flutter",
+            &goland(),
+            "--method",
+            method,
+            "--speeds",
+            "150:300:16",
+        ];
+        let o = run(&args);
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let (out, err) = (stdout(&o), stderr(&o));
+        assert!(!out.contains("no flutter"), "{method}: {out}");
+        assert!(
+            out.contains("branch 2 (1T coupled) unstable at the lowest speed 150 m/s"),
+            "{method}: {out}"
+        );
+        assert!(err.contains("warning: branch 2 (1T"), "{method}: {err}");
+        let mut a = args.to_vec();
+        a.push("--json");
+        let v: serde_json::Value = serde_json::from_slice(&run(&a).stdout).unwrap();
+        assert_eq!(v["status"], "unstable_at_lowest_speed", "{method}");
+        let f = v["findings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["kind"] == "unstable_at_lowest_speed")
+            .unwrap_or_else(|| panic!("{method}: {}", v["findings"]));
+        assert_eq!(f["branch"], 2);
+        assert_eq!(f["speed_m_s"], 150.0);
+        assert_eq!(f["warning"], true);
+        assert!(!v["warnings"].as_array().unwrap().is_empty());
+        if method == "k" {
+            // The k method reaches below the sweep and places the crossing there.
+            let u = f["crossing_m_s"].as_f64().unwrap();
+            assert!((u - 137.0).abs() < 0.1, "{u}");
+        }
+    }
+}
+
+/// The dynamic p-k real root crossing zero is the static divergence speed (two independent
+/// routes, Goland: 252.34 m/s): it is reported as a finding, not as flutter and not dropped.
+#[test]
+fn real_root_crossing_is_reported_as_divergence() {
+    let o = run(&["flutter", &goland(), "--speeds", "50:300:5", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f = v["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["kind"] == "real_root_crossing")
+        .expect("1B's real root crosses zero");
+    let (u, ud) = (
+        f["speed_m_s"].as_f64().unwrap(),
+        v["divergence"]["speed_m_s"].as_f64().unwrap(),
+    );
+    assert!((u - ud).abs() < 0.01, "{u} vs static {ud}");
+    assert_eq!(f["branch"], 1);
+}
+
+/// Issue 11 §3: `flutter --method statespace` gave the 3B and 6T branches the same pole at all
+/// 81 speeds. Now no two branches share a pole at any speed, and each branch starts at its
+/// p-k frequency (within 0.5 %: the plant uses Jones' approximation of C(k)).
+#[test]
+fn statespace_branches_have_distinct_poles() {
+    let json = |m: &str| -> serde_json::Value {
+        let o = run(&[
+            "flutter",
+            &goland(),
+            "--method",
+            m,
+            "--speeds",
+            "50:300:81",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (ss, pk) = (json("statespace"), json("pk"));
+    let b = ss["branches"].as_array().unwrap();
+    let at = |b: &serde_json::Value, k: &str, i: usize| b[k][i].as_f64().unwrap();
+    for i in 0..81 {
+        for x in 0..b.len() {
+            for y in x + 1..b.len() {
+                let same = (at(&b[x], "omega_rad_s", i) - at(&b[y], "omega_rad_s", i)).abs() < 1e-9
+                    && (at(&b[x], "damping", i) - at(&b[y], "damping", i)).abs() < 1e-12;
+                assert!(
+                    !same,
+                    "speed {i}: branches {} and {} share a pole",
+                    x + 1,
+                    y + 1
+                );
+            }
+        }
+    }
+    for (s, p) in b.iter().zip(pk["branches"].as_array().unwrap()) {
+        assert_eq!(s["label"], p["label"]);
+        let (ws, wp) = (at(s, "omega_rad_s", 0), at(p, "omega_rad_s", 0));
+        assert!((ws - wp).abs() / wp < 5e-3, "{}: {ws} vs {wp}", s["label"]);
+    }
+}
+
+/// Issue 11 §3: `speed_max = 2e5` passed `check` and failed `flutter` with an error about
+/// `--speeds`, a flag the user never typed. Both now refuse the case file's field, with its line.
+#[test]
+fn case_speed_range_is_checked_as_the_case_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(goland()).unwrap();
+    let p = dir.path().join("fast.toml");
+    std::fs::write(&p, text.replace("speed_max = 300.0", "speed_max = 2e5")).unwrap();
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("speed_max"))
+        .unwrap()
+        + 1;
+    for cmd in ["check", "flutter"] {
+        let o = run(&[cmd, p.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+        assert!(err.contains("aero.speed_max"), "{cmd}: {err}");
+        assert!(!err.contains("--speeds"), "{cmd}: {err}");
+        assert!(err.contains(&format!(":{line}")), "{cmd}: {err}");
+        assert!(err.contains("hint"), "{cmd}: {err}");
+    }
+}

@@ -899,11 +899,16 @@ pub fn statespace_flutter(
     let mut cur: Vec<faer::c64> = (0..nb)
         .map(|j| faer::c64::new(0.0, modes.omega_rad_s[j]))
         .collect();
-    // From near zero speed to the lowest speed in 20 steps first, so a sweep that starts at
-    // speed assigns each branch the pole its structural mode has become there.
+    // First the density from 0 to ρ in 10 steps at 5 % of the lowest speed (the apparent mass
+    // moves every pole at any speed, by more than the spacing of close modes), then the speed
+    // to the lowest speed in 20 steps: a sweep that starts at speed assigns each branch the
+    // pole its structural mode has become there.
     if let Some(&u0) = speeds.first() {
-        for i in 1..20 {
-            let cand = branch_candidates(&poles_at(u0 * i as f64 / 20.0)?);
+        let path = (1..=10)
+            .map(|i| (0.05 * u0, rho * i as f64 / 10.0))
+            .chain((2..20).map(|i| (u0 * i as f64 / 20.0, rho)));
+        for (u, r) in path {
+            let cand = branch_candidates(&builder.build(u, r, &[], &[])?.poles()?);
             for (j, c) in assign_poles(&cur, &cand).into_iter().enumerate() {
                 if let Some(c) = c {
                     cur[j] = cand[c];

@@ -102,7 +102,7 @@ fn plant_poles_match_pk_roots() {
     let mut grid = grid;
     grid.sort_by(f64::total_cmp);
     grid.dedup();
-    let (branches, _) = p.pk(&grid, 1e-3).unwrap();
+    let branches = p.pk(&grid, 1e-3).unwrap().branches;
     let mut checked = 0;
     for &u in &speeds {
         let poles = plant(&model, &s, &modes, &c, u, 1.225, &[], &[])

@@ -52,7 +52,7 @@ fn goland_flutter_speed_and_frequency() {
         rho: 1.225,
     };
     let speeds: Vec<f64> = (0..=50).map(|i| 100.0 + 2.0 * i as f64).collect();
-    let (_, pts) = p.pk(&speeds, 1e-3).unwrap();
+    let pts = p.pk(&speeds, 1e-3).unwrap().points;
     let f = &pts[0];
     eprintln!(
         "p-k flutter: {:.3} m/s, {:.3} rad/s, k {:.4}, branch {} ({})",
@@ -68,7 +68,7 @@ fn goland_flutter_speed_and_frequency() {
         "flutter frequency {:.3}",
         f.omega_rad_s
     );
-    let (_, kpts) = p.k_method(3.0, 0.05, 400, 1e-3).unwrap();
+    let kpts = p.k_method(3.0, 0.05, 400, 1e-3).unwrap().points;
     let fk = &kpts[0];
     eprintln!(
         "k flutter: {:.3} m/s, {:.3} rad/s, k {:.4}",
@@ -113,7 +113,9 @@ fn no_air_no_aeroelasticity() {
         g: 0.0,
         rho: 0.0,
     };
-    let (branches, pts) = p.pk(&[50.0, 150.0, 250.0], 1e-3).unwrap();
+    let r = p.pk(&[50.0, 150.0, 250.0], 1e-3).unwrap();
+    assert!(r.stable_everywhere(), "{:?}", r.findings);
+    let (branches, pts) = (r.branches, r.points);
     assert!(pts.is_empty());
     for b in &branches {
         for (w, z) in b.omega_rad_s.iter().zip(&b.damping) {
@@ -257,7 +259,7 @@ fn pk_real_root_crosses_zero_at_the_divergence_speed() {
     };
     // From low speed, so the branches are followed continuously from the structural modes.
     let speeds: Vec<f64> = (0..=250).map(|i| 50.0 + i as f64).collect();
-    let (branches, _) = p.pk(&speeds, 1e-3).unwrap();
+    let branches = p.pk(&speeds, 1e-3).unwrap().branches;
     let crossing = branches
         .iter()
         .find_map(|b| {
