@@ -130,10 +130,8 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     }
     io::write_state_space(&ss, &a.out, opts.force)?;
     let unstable = poles.iter().filter(|p| p.re > 0.0).count();
-    let least = poles
-        .iter()
-        .filter(|p| p.im > 0.0)
-        .max_by(|x, y| x.re.total_cmp(&y.re));
+    let least = flexwing::aero::ase::least_damped_pole(&poles);
+    let rightmost = flexwing::aero::ase::rightmost_pole(&poles);
     println!(
         "{} at U = {} m/s, ρ = {rho:.4} kg/m³: {} states ({} modes, {} aerodynamic lags, {} flap and actuator), {} -> {}",
         model.title,
@@ -148,16 +146,29 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         ss.channel_summary(),
         a.out.display()
     );
-    match least {
-        Some(p) => println!(
-            "  {} unstable poles; least-damped oscillatory pole {:.4} {:+.4}i (ζ = {:.5}, {:.3} Hz)",
-            unstable,
+    let show = |p: flexwing::faer::c64| {
+        format!(
+            "{:.4} {:+.4}i (ζ = {:.5}, {:.3} Hz)",
             p.re,
             p.im,
             -p.re / p.norm(),
             p.im / (2.0 * std::f64::consts::PI)
-        ),
-        None => println!("  {unstable} unstable poles"),
+        )
+    };
+    match (least, rightmost) {
+        (Some(l), Some(r)) => {
+            println!(
+                "  {unstable} unstable poles; least-damped oscillatory pole (smallest ζ = −Re λ/|λ|, Im λ > 0) {}",
+                show(l)
+            );
+            if r != l {
+                println!(
+                    "  rightmost oscillatory pole (largest Re λ, slowest decay) {}",
+                    show(r)
+                );
+            }
+        }
+        _ => println!("  {unstable} unstable poles"),
     }
     Ok(())
 }

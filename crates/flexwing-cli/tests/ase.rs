@@ -349,3 +349,31 @@ fn actuator_limits_in_simulate() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Issue 11 §3: the summary's "least-damped pole" was the rightmost pole (ζ = 0.0124), not the
+/// least damped (ζ = 0.0059 at 916 rad/s). Now it is the smallest ζ and says so; the rightmost
+/// pole is printed apart when it differs. (The selection itself is unit-tested in the library.)
+#[test]
+fn ase_least_damped_pole_has_the_smallest_zeta() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plant.json");
+    let o = run(&[
+        "ase",
+        &goland(),
+        "--speed",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let zeta = |tag: &str| -> f64 {
+        let line = text.lines().find(|l| l.contains(tag)).unwrap();
+        let z = line.split("(ζ = ").nth(1).unwrap();
+        z.split(',').next().unwrap().trim().parse().unwrap()
+    };
+    assert!(text.contains("smallest ζ = −Re λ/|λ|"), "{text}");
+    let (least, right) = (zeta("least-damped"), zeta("rightmost"));
+    assert!(least < right, "{least} vs {right}: {text}");
+    assert!(text.contains("+916."), "the 3B pole near 916 rad/s: {text}");
+}
