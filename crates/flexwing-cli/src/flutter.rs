@@ -352,6 +352,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let n = a.modes.unwrap_or(avail.min(10));
     check_mode_count(n, &s)?;
     let modes = opts.timed("modes", || modal::solve(&s, Some(n)))?;
+    for w in &modes.warnings {
+        eprintln!("warning: {w}");
+    }
     let theory = match a.theory {
         TheoryArg::Unsteady => Theory::Unsteady,
         TheoryArg::QuasiSteady => Theory::QuasiSteady,
@@ -423,6 +426,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     for w in &warnings {
         eprintln!("warning: {w}");
     }
+    let warnings: Vec<String> = modes.warnings.iter().cloned().chain(warnings).collect();
     if let (Some(path), Some(poles)) = (&a.root_locus, &poles) {
         let top = 1.2 * modes.omega_rad_s[n.min(4) - 1];
         plot::save(

@@ -119,6 +119,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(w) = &warning {
         eprintln!("warning: {w}");
     }
+    for w in &modes.warnings {
+        eprintln!("warning: {w}");
+    }
     if let Some(p) = &a.csv {
         modes.table().write_csv(p, opts.force)?;
     }
@@ -153,6 +156,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "solver": modes.solver.describe(),
             "solve_seconds": seconds,
             "warning": warning,
+            "penalty_warnings": modes.warnings,
+            "penalty_dropped": modes.dropped.iter().map(|d| json!({
+                "omega_rad_s": d.omega_rad_s,
+                "root_kinetic_fraction": d.root_kinetic_fraction,
+                "root_strain_fraction": d.root_strain_fraction,
+            })).collect::<Vec<_>>(),
             "modes": list,
         }));
     } else {

@@ -291,6 +291,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         let flight = model.flight.unwrap_or_default();
         let n = avail.min(10);
         let fm = modal::solve(&s, Some(n))?;
+        for w in &fm.warnings {
+            eprintln!("warning: {w}");
+            page.para(&format!("Warning: {w}."));
+        }
         let aero = AeroModel::new(&model, &s, fm.shapes(), Theory::Unsteady)
             .expect("aerodynamic segments");
         let (cs, g) = modal_structural_damping(&damping_matrix(&s, &model.damping)?, &fm);

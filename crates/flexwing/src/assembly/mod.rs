@@ -142,6 +142,10 @@ pub struct Structure {
 pub const DENSE_MAX_DOFS: usize = 20_000;
 
 impl Structure {
+    /// The penalty spring on each root DoF (N/m, N·m/rad); `None` for the eliminated clamp.
+    pub fn root_spring(&self) -> Option<f64> {
+        self.root_spring
+    }
     /// Dense M; built on first use. Callers on large models use [`Structure::mass_band`].
     pub fn mass(&self) -> MatRef<'_, f64> {
         self.dense().0.as_ref()

@@ -13,7 +13,11 @@
 //! - mass-normalised shapes, Φᵀ M Φ = I;
 //! - sign rule: the component of largest kinetic-energy weight, |√Mᵢᵢ φᵢ|, is positive;
 //! - with the paper's penalty clamp, the artificial modes that live on the penalized root DoFs
-//!   (more than half their kinetic energy there) are removed and never reported.
+//!   are removed: those with more than half their kinetic energy on the root DoFs *and* more
+//!   than half their strain energy in the penalty springs (k_p Σ φ_i² of φᵀKφ),
+//!   see [`classify_root_mode`]. Every removed mode is listed in [`Modes::dropped`] and every
+//!   drop is a warning in [`Modes::warnings`], as is any mode (kept or dropped) whose
+//!   classification is doubtful; nothing is dropped in silence.
 
 pub mod accuracy;
 pub mod lanczos;
@@ -70,6 +74,115 @@ pub struct Modes {
     pub solver: SolverPath,
     /// Error estimates, one per mode (see [`accuracy`]).
     pub accuracy: Vec<accuracy::Accuracy>,
+    /// Eigenpairs the penalty-clamp filter removed as artificial root modes.
+    pub dropped: Vec<DroppedMode>,
+    /// What the user must be told about the penalty-clamp filter (empty for the eliminated
+    /// clamp): modes dropped, doubtful classifications.
+    pub warnings: Vec<String>,
+}
+
+/// An eigenpair removed by the penalty-clamp filter, with the energies that classified it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DroppedMode {
+    pub omega_rad_s: f64,
+    /// Kinetic-energy fraction on the penalized root DoFs.
+    pub root_kinetic_fraction: f64,
+    /// Strain-energy fraction in the penalty springs, k_p Σ φ_i² / φᵀKφ.
+    pub root_strain_fraction: f64,
+}
+
+/// Above this fraction of kinetic and of strain energy on the root DoFs a mode is artificial.
+pub const ARTIFICIAL_FRACTION: f64 = 0.5;
+/// A classification is doubtful when a kept mode has more than this fraction of either energy
+/// on the root DoFs, or a dropped one less than 1 − this.
+pub const DOUBTFUL_FRACTION: f64 = 0.1;
+
+/// Classifies a candidate of the penalty-clamp model by its root-energy fractions: an
+/// artificial mode is the root mass oscillating on the penalty springs (kinetic fraction `r`
+/// and strain fraction `s` both → 1); a wing mode barely moves the root (both → 0, ~ω²/ω_p²).
+/// Returns (artificial, doubtful). No frequency threshold is involved.
+pub fn classify_root_mode(r: f64, s: f64) -> (bool, bool) {
+    let artificial = r > ARTIFICIAL_FRACTION && s > ARTIFICIAL_FRACTION;
+    let doubtful = if artificial {
+        r.min(s) < 1.0 - DOUBTFUL_FRACTION
+    } else {
+        r.max(s) > DOUBTFUL_FRACTION || !(r.is_finite() && s.is_finite())
+    };
+    (artificial, doubtful)
+}
+
+/// What the filters of both solver paths saw.
+#[derive(Debug, Default)]
+pub(crate) struct PenaltyFilter {
+    pub dropped: Vec<DroppedMode>,
+    /// (ω, r, s, dropped?) of every doubtful candidate.
+    pub doubtful: Vec<(f64, f64, f64, bool)>,
+}
+
+impl PenaltyFilter {
+    /// Classifies one candidate (ω², kinetic fraction, strain fraction); true = keep it.
+    pub fn keep(&mut self, omega2: f64, r: f64, s: f64) -> bool {
+        let (artificial, doubtful) = classify_root_mode(r, s);
+        let w = omega2.max(0.0).sqrt();
+        if doubtful {
+            self.doubtful.push((w, r, s, artificial));
+        }
+        if artificial {
+            self.dropped.push(DroppedMode {
+                omega_rad_s: w,
+                root_kinetic_fraction: r,
+                root_strain_fraction: s,
+            });
+        }
+        !artificial
+    }
+
+    fn warnings(&self, kept_top: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        let fix = "raise [support] stiffness_factor, lower mass_factor, or use kind = \"clamped\"";
+        if !self.dropped.is_empty() {
+            let list = self
+                .dropped
+                .iter()
+                .map(|d| {
+                    format!(
+                        "{:.6e} rad/s ({:.1} % kinetic, {:.1} % strain energy on the root)",
+                        d.omega_rad_s,
+                        100.0 * d.root_kinetic_fraction,
+                        100.0 * d.root_strain_fraction
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(", ");
+            out.push(format!(
+                "penalty clamp: {} artificial root mode(s) dropped: {list}",
+                self.dropped.len()
+            ));
+            if let Some(d) = self.dropped.iter().find(|d| d.omega_rad_s < kept_top) {
+                out.push(format!(
+                    "penalty clamp: the artificial mode at {:.4} rad/s lies among the wing modes \
+                     (below {kept_top:.4} rad/s); the penalty does not separate the root from the \
+                     wing: {fix}",
+                    d.omega_rad_s
+                ));
+            }
+        }
+        for (w, r, s, dropped) in &self.doubtful {
+            out.push(format!(
+                "penalty clamp: the mode at {w:.4} rad/s has {:.1} % of its kinetic and {:.1} % of \
+                 its strain energy on the penalized root DoFs; {} but the classification is \
+                 doubtful: {fix}",
+                100.0 * r,
+                100.0 * s,
+                if *dropped {
+                    "dropped as an artificial root mode"
+                } else {
+                    "kept as a wing mode"
+                }
+            ));
+        }
+        out
+    }
 }
 
 impl Modes {
@@ -120,16 +233,20 @@ pub fn solve_with(
         .into());
     }
     let path = opts.path(s, count);
+    let mut filter = PenaltyFilter::default();
     let (omega2, phi, inverse_residuals) = match path {
         SolverPath::Dense => {
             s.check_dense("the dense eigensolver")?;
-            let (w, p) = dense_pairs(s, count)?;
+            let (w, p) = dense_pairs(s, count, &mut filter)?;
             let r = vec![f64::NAN; w.len()];
             (w, p, r)
         }
-        SolverPath::Lanczos(inverse) => sparse::pairs(s, count, opts, inverse)?,
+        SolverPath::Lanczos(inverse) => sparse::pairs(s, count, opts, inverse, &mut filter)?,
     };
     let mut modes = finish(s, omega2, phi, inverse_residuals);
+    let top = modes.omega_rad_s.last().copied().unwrap_or(0.0);
+    modes.warnings = filter.warnings(top);
+    modes.dropped = filter.dropped;
     // Every pair the Lanczos path returns is checked in the original pencil: a backward error
     // ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) above this means the iteration went wrong, not round-off (~1e-16).
     if matches!(path, SolverPath::Lanczos(_)) {
@@ -159,7 +276,11 @@ pub fn solve_with(
 /// lowest modes are the largest μ and come out to ~ε relative at any mesh size — neither
 /// reduction by M of K (which loses ε·cond(K) on ω₁, DEPENDENCIES.md gotcha 1) nor the Cholesky of
 /// K (backward error ε‖K‖, gotcha 5) is involved.
-fn dense_pairs(s: &Structure, count: usize) -> Result<(Vec<f64>, Mat<f64>), Error> {
+fn dense_pairs(
+    s: &Structure,
+    count: usize,
+    filter: &mut PenaltyFilter,
+) -> Result<(Vec<f64>, Mat<f64>), Error> {
     let n = s.len();
     let m = s.mass();
     let llt = m.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
@@ -185,18 +306,24 @@ fn dense_pairs(s: &Structure, count: usize) -> Result<(Vec<f64>, Mat<f64>), Erro
     }
     l.transpose().solve_upper_triangular_in_place(y.as_mut());
     let my = m * &y;
+    let kp = s.root_spring().unwrap_or(0.0);
     let mut cols = Vec::with_capacity(count);
     for col in 0..ncand {
         if cols.len() == count {
             break;
         }
-        let phi = y.col(col);
-        let t: f64 = phi.transpose() * my.col(col);
-        let t_pen: f64 = pen.iter().map(|&i| phi[i] * my[(i, col)]).sum();
-        if t_pen > 0.5 * t {
-            continue; // an artificial mode of the penalty clamp
+        let omega2 = 1.0 / evd.S()[n - 1 - col];
+        if !pen.is_empty() {
+            let phi = y.col(col);
+            let t: f64 = phi.transpose() * my.col(col);
+            let t_pen: f64 = pen.iter().map(|&i| phi[i] * my[(i, col)]).sum();
+            // Strain energy φᵀKφ = ω² φᵀMφ; the penalty springs' share k_p Σ φ_i².
+            let u_pen: f64 = pen.iter().map(|&i| kp * phi[i] * phi[i]).sum();
+            if !filter.keep(omega2, t_pen / t, u_pen / (omega2 * t)) {
+                continue; // an artificial mode of the penalty clamp
+            }
         }
-        cols.push((1.0 / evd.S()[n - 1 - col], col));
+        cols.push((omega2, col));
     }
     cols.sort_by(|a, b| a.0.total_cmp(&b.0));
     let kept = cols.len();
@@ -304,6 +431,8 @@ fn finish(
         inverse_residuals,
         solver: SolverPath::Dense,
         accuracy: Vec::new(),
+        dropped: Vec::new(),
+        warnings: Vec::new(),
     }
 }
 

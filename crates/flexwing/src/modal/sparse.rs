@@ -112,6 +112,7 @@ pub(super) fn pairs(
     count: usize,
     opts: &ModalOptions,
     inverse: InverseOperator,
+    filter: &mut super::PenaltyFilter,
 ) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>), Error> {
     let n = s.len();
     let sigma = opts.shift_rad2_s2;
@@ -154,13 +155,22 @@ pub(super) fn pairs(
         let mv = m.mul(vecs.subcols(j, 1));
         pen.iter().map(|&i| vecs[(i, j)] * mv[(i, 0)]).sum()
     };
+    let kp = s.root_spring().unwrap_or(0.0);
     let mut pairs: Vec<(f64, usize)> = Vec::new();
     for (j, &theta) in res.theta.iter().enumerate() {
-        // Ritz vectors are M-orthonormal: the total kinetic-energy weight is 1.
-        if t_pen(j) > 0.5 || theta <= 0.0 {
-            continue; // an artificial mode of the penalty clamp, or one below the shift
+        if theta <= 0.0 {
+            continue; // below the shift
         }
-        pairs.push((sigma + 1.0 / theta, j));
+        let omega2 = sigma + 1.0 / theta;
+        // Ritz vectors are M-orthonormal: the total kinetic-energy weight is 1, the strain
+        // energy ω².
+        if !pen.is_empty() {
+            let u_pen: f64 = pen.iter().map(|&i| kp * vecs[(i, j)].powi(2)).sum();
+            if !filter.keep(omega2, t_pen(j), u_pen / omega2) {
+                continue; // an artificial mode of the penalty clamp
+            }
+        }
+        pairs.push((omega2, j));
     }
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     pairs.truncate(count);
