@@ -277,3 +277,102 @@ fn pk_real_root_crosses_zero_at_the_divergence_speed() {
         "crossing {crossing:?} vs U_D {ud}"
     );
 }
+
+/// Issue 11 §3: on the coarse grid 50:300:5 branch 2 goes from ζ = +0.072 to −0.129 in one
+/// step; the crossing was discarded as a jump. Re-tracked from the stable side, the coarse
+/// grid's flutter point is the fine grid's (both bisections to 1e-3 m/s of the same root:
+/// 1e-2 m/s), so it carries the same validation against Goland's 137.2 m/s (1 %, above). The
+/// 1B real root crossing zero is the static divergence speed (an independent route, 0.01 m/s).
+#[test]
+fn goland_coarse_grid_finds_the_fine_grid_flutter_speed() {
+    use flexwing::aero::Finding;
+    let g = goland(10);
+    let n = g.modes.len();
+    let p = FlutterProblem {
+        aero: &g.aero,
+        modes: &g.modes,
+        damping: faer::Mat::zeros(n, n),
+        g: 0.0,
+        rho: 1.225,
+    };
+    let fine: Vec<f64> = (0..=50).map(|i| 100.0 + 2.0 * i as f64).collect();
+    let f = p.pk(&fine, 1e-3).unwrap().points[0].clone();
+    let coarse = p.pk(&[50.0, 112.5, 175.0, 237.5, 300.0], 1e-3).unwrap();
+    let c = &coarse.points[0];
+    eprintln!(
+        "p-k flutter: coarse {:.4} m/s {:.3} rad/s, fine {:.4} m/s {:.3} rad/s",
+        c.speed_m_s, c.omega_rad_s, f.speed_m_s, f.omega_rad_s
+    );
+    assert_eq!(c.branch, 1);
+    assert!((c.speed_m_s - f.speed_m_s).abs() < 1e-2);
+    assert!((c.omega_rad_s - f.omega_rad_s).abs() / f.omega_rad_s < 1e-4);
+    assert!((c.speed_m_s - 137.2).abs() / 137.2 < 0.01);
+    assert!(!coarse.stable_everywhere());
+    assert_eq!(coarse.status(), "flutter");
+    let s = assemble(&g.model);
+    let ud = Divergence::new(&g.model, &s)
+        .unwrap()
+        .speed(1.225)
+        .unwrap()
+        .unwrap();
+    let real = coarse
+        .findings
+        .iter()
+        .find_map(|f| match f {
+            Finding::RealRootCrossing { speed_m_s, .. } => Some(*speed_m_s),
+            _ => None,
+        })
+        .expect("1B's real root crosses zero");
+    eprintln!("p-k real root through zero at {real:.4} m/s, static U_D {ud:.4} m/s");
+    assert!((real - ud).abs() < 1e-2);
+    assert!(coarse.warnings().is_empty(), "{:?}", coarse.warnings());
+}
+
+/// Issue 11 §3: a sweep starting above the flutter speed said "no flutter". Branch 2 (1T) is
+/// unstable at the lowest speed (p-k and k); the k method, whose branches reach lower speeds,
+/// places its crossing at the fine-grid flutter speed (within 1e-2 m/s).
+#[test]
+fn goland_sweep_above_flutter_reports_branch_unstable_at_lowest_speed() {
+    use flexwing::aero::Finding;
+    let g = goland(10);
+    let n = g.modes.len();
+    let p = FlutterProblem {
+        aero: &g.aero,
+        modes: &g.modes,
+        damping: faer::Mat::zeros(n, n),
+        g: 0.0,
+        rho: 1.225,
+    };
+    let speeds: Vec<f64> = (0..16).map(|i| 150.0 + 10.0 * i as f64).collect();
+    let pk = p.pk(&speeds, 1e-3).unwrap();
+    assert!(pk.points.is_empty());
+    assert_eq!(pk.status(), "unstable_at_lowest_speed");
+    assert_eq!(pk.first_instability(), Some((150.0, true)));
+    let k = p
+        .k_method(3.0, 0.05, 400, 1e-3)
+        .unwrap()
+        .within(150.0, 300.0);
+    assert_eq!(k.status(), "unstable_at_lowest_speed");
+    for r in [&pk, &k] {
+        let f = r
+            .findings
+            .iter()
+            .find(|f| matches!(f, Finding::UnstableAtLowest { .. }))
+            .expect("branch unstable at the lowest speed");
+        assert_eq!(f.branch(), 1, "{f:?}");
+        assert!(f.label().starts_with("1T"));
+        assert!(f.is_warning());
+        assert!(f.message().contains("unstable at the lowest speed 150 m/s"));
+    }
+    let Some(Finding::UnstableAtLowest {
+        crossing_m_s: Some(u),
+        ..
+    }) = k
+        .findings
+        .iter()
+        .find(|f| matches!(f, Finding::UnstableAtLowest { .. }))
+    else {
+        panic!("the k method places the crossing below the sweep");
+    };
+    assert!((u - 137.002).abs() < 1e-2, "{u}");
+}
