@@ -344,3 +344,43 @@ fn case_speed_range_is_checked_as_the_case_field() {
         assert!(err.contains("hint"), "{cmd}: {err}");
     }
 }
+
+/// Issue 11 §3: the penalty clamp's filter dropped a physical mode in silence and `flutter`
+/// then said "no flutter". A penalty too soft to separate root and wing now warns on stderr and
+/// in the JSON `warnings` of `flutter` (and `modes --json` lists what it dropped).
+#[test]
+fn penalty_clamp_filter_is_never_silent() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(goland()).unwrap().replace(
+        "[[segment]]",
+        "[support]\nkind = \"penalty\"\nstiffness_factor = 1e-2\n\n[[segment]]",
+    );
+    let text = text
+        .replace("length = 6.096  ", "length = 0.3  ")
+        .replace("elements = 20", "elements = 2")
+        .replace("start = 4.572", "start = 0.1")
+        .replace("end = 6.096", "end = 0.3");
+    let case = dir.path().join("stub.toml");
+    std::fs::write(&case, text).unwrap();
+    let o = run(&["flutter", case.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: penalty clamp"),
+        "{}",
+        stderr(&o)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("penalty clamp")),
+        "{}",
+        v["warnings"]
+    );
+    let m = run(&["modes", case.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
+    assert!(!v["penalty_dropped"].as_array().unwrap().is_empty());
+    assert!(!v["penalty_warnings"].as_array().unwrap().is_empty());
+}

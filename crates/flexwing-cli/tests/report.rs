@@ -154,3 +154,31 @@ fn report_of_the_goland_wing_with_flutter() {
         "report-goland-wing.png",
     );
 }
+
+/// Issue 11 §3: the report said "No flutter below 300 m/s" for a case whose speed range starts
+/// above the flutter speed. Now its flutter section and table say branch 2 is unstable at the
+/// lowest speed.
+#[test]
+fn report_flutter_section_reports_branch_unstable_at_lowest_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(example("goland_wing.toml")).unwrap();
+    let case = dir.path().join("fast.toml");
+    std::fs::write(&case, text.replace("speed_min = 50.0", "speed_min = 150.0")).unwrap();
+    let out = dir.path().join("rep");
+    let o = run(&[
+        "report",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: branch 2 (1T"),
+        "{}",
+        stderr(&o)
+    );
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(!html.contains("No flutter"), "{html}");
+    assert!(html.contains("unstable at the lowest speed 150 m/s"));
+    assert!(html.contains("unstable_at_lowest_speed"));
+}

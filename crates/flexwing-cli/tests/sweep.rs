@@ -294,3 +294,47 @@ fn set_refines_the_mesh_of_any_command() {
         common::stdout(&o)
     );
 }
+
+/// Issue 11 §3: a flutter sweep whose speed range starts above the flutter speed, or whose
+/// grid is coarse, left the flutter columns empty ("no flutter"). Now the coarse grid finds the
+/// fine grid's 137.00 m/s, and a range starting at 150 m/s says `unstable_at_lowest_speed` with
+/// the unstable branch.
+#[test]
+fn flutter_sweep_columns_never_read_as_no_flutter() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("f.csv");
+    let o = run(&[
+        "sweep",
+        &example("goland_wing.toml"),
+        "--set",
+        "aero.speed_min=50,150",
+        "--set",
+        "aero.speed_count=5,126",
+        "--analysis",
+        "flutter",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (speed, branch, status) = (
+        col("flutter_speed_m_s"),
+        col("flutter_branch"),
+        col("flutter_status"),
+    );
+    let rows = rows(&csv);
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        assert!(r[branch].starts_with("1T"), "{r:?}");
+        if r[1] == "50" {
+            assert_eq!(r[status], "flutter");
+            let u: f64 = r[speed].parse().unwrap();
+            assert!((u - 137.002).abs() < 1e-2, "{r:?}");
+        } else {
+            assert_eq!(r[status], "unstable_at_lowest_speed", "{r:?}");
+            assert!(r[speed].is_empty());
+        }
+    }
+}
