@@ -223,6 +223,7 @@ fn every_row_of_the_bad_input_table() {
         ),
         ("chord = 1.8288 ", "chord = -1.0 ", "segment[0].chord"),
         ("density = 1.225", "density = -1.0", "aero.density"),
+        ("speed_max = 300.0", "speed_max = 2e5", "aero.speed_max"),
     ] {
         row(
             16,
