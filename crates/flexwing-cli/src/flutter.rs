@@ -511,7 +511,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "  no flutter below {u_hi} m/s: every branch stable at every speed from {u_lo} m/s"
         );
     } else if points.is_empty() && sweep.findings.iter().all(|f| !f.is_warning()) {
-        println!("  no flutter crossing from {u_lo} to {u_hi} m/s (see below)");
+        println!(
+            "  every oscillatory root stable from {u_lo} to {u_hi} m/s; a real root crosses zero (below)"
+        );
     }
     for f in &sweep.findings {
         println!("  {}", f.message());

@@ -987,3 +987,108 @@ impl Divergence {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn branch(damping: &[f64]) -> Branch {
+        Branch {
+            mode: 1,
+            label: "1T coupled".into(),
+            speed_m_s: (0..damping.len())
+                .map(|i| 100.0 + 10.0 * i as f64)
+                .collect(),
+            omega_rad_s: vec![70.0; damping.len()],
+            damping: damping.to_vec(),
+            k: vec![0.5; damping.len()],
+        }
+    }
+
+    /// An unresolved crossing is a warning, and the sweep is neither "stable" nor "flutter"
+    /// (its onset is unknown); a flutter point below it keeps the status `flutter`.
+    #[test]
+    fn unresolved_crossing_is_never_no_flutter() {
+        let unresolved = Finding::Unresolved {
+            branch: 1,
+            label: "1T coupled".into(),
+            stable_m_s: 110.0,
+            unstable_m_s: 120.0,
+            reason: "test".into(),
+        };
+        let mut r = FlutterSweep {
+            branches: vec![branch(&[0.1, 0.05, -0.1])],
+            points: vec![],
+            findings: vec![unresolved],
+            range_m_s: (100.0, 120.0),
+        };
+        assert!(!r.stable_everywhere());
+        assert_eq!(r.status(), "unresolved");
+        assert_eq!(r.warnings().len(), 1);
+        assert!(r.warnings()[0].contains("between 110 and 120 m/s"));
+        r.points.push(FlutterPoint {
+            speed_m_s: 105.0,
+            omega_rad_s: 70.0,
+            k: 0.5,
+            branch: 0,
+            label: "1B".into(),
+        });
+        assert_eq!(r.status(), "flutter");
+        let stable = FlutterSweep {
+            branches: vec![branch(&[0.1, 0.05, 0.01])],
+            points: vec![],
+            findings: vec![],
+            range_m_s: (100.0, 120.0),
+        };
+        assert!(stable.stable_everywhere());
+        assert_eq!(stable.status(), "stable");
+        // A negative ζ without any finding (cannot come out of pk, but never "stable").
+        let odd = FlutterSweep {
+            branches: vec![branch(&[0.1, -0.05, 0.01])],
+            ..stable
+        };
+        assert!(!odd.stable_everywhere());
+    }
+
+    /// The k method's flutter point below the sweep becomes "unstable at the lowest speed" with
+    /// its crossing speed; one that restabilises before the sweep starts is dropped.
+    #[test]
+    fn k_points_below_the_sweep_are_kept_as_findings() {
+        let point = |u: f64| FlutterPoint {
+            speed_m_s: u,
+            omega_rad_s: 70.0,
+            k: 0.5,
+            branch: 1,
+            label: "1T coupled".into(),
+        };
+        let r = FlutterSweep {
+            branches: vec![],
+            points: vec![point(137.0)],
+            findings: vec![],
+            range_m_s: (10.0, 400.0),
+        }
+        .within(150.0, 300.0);
+        assert!(r.points.is_empty());
+        assert_eq!(r.status(), "unstable_at_lowest_speed");
+        assert!(matches!(
+            r.findings[0],
+            Finding::UnstableAtLowest {
+                crossing_m_s: Some(137.0),
+                ..
+            }
+        ));
+        let r = FlutterSweep {
+            branches: vec![],
+            points: vec![point(120.0)],
+            findings: vec![Finding::Restabilises {
+                branch: 1,
+                label: "1T coupled".into(),
+                speed_m_s: 130.0,
+                omega_rad_s: 70.0,
+            }],
+            range_m_s: (10.0, 400.0),
+        }
+        .within(150.0, 300.0);
+        assert!(r.findings.is_empty() && r.points.is_empty());
+    }
+}

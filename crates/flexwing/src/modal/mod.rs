@@ -501,3 +501,25 @@ impl Modes {
         t
     }
 }
+
+#[cfg(test)]
+mod penalty_filter_tests {
+    use super::*;
+
+    /// The old filter dropped any mode with more than half its kinetic energy on the root: a
+    /// pitch mode of a short wing swinging a heavy root mass (r = 0.6) whose strain is in the
+    /// wing (s = 0.05) was lost. Now it is kept, with a doubtful-classification warning.
+    #[test]
+    fn heavy_root_wing_mode_is_kept_and_warned() {
+        assert_eq!(classify_root_mode(0.6, 0.05), (false, true));
+        assert_eq!(classify_root_mode(1.0, 1.0), (true, false));
+        assert_eq!(classify_root_mode(1e-9, 1e-9), (false, false));
+        assert_eq!(classify_root_mode(0.7, 0.8), (true, true));
+        let mut f = PenaltyFilter::default();
+        assert!(f.keep(100.0, 0.6, 0.05));
+        assert!(!f.keep(1e12, 1.0, 1.0));
+        let w = f.warnings(10.0);
+        assert!(w.iter().any(|w| w.contains("1 artificial root mode(s) dropped")));
+        assert!(w.iter().any(|w| w.contains("kept as a wing mode")));
+    }
+}
