@@ -224,8 +224,8 @@ fn run_sweep(
     }
     println!("{title} — flutter boundary ({} conditions)", results.len());
     println!(
-        "  {:>12} {:>10} {:>12} {:>12} {:>12}  {}",
-        "density", "altitude", "flutter_m_s", "f_hz", "diverg_m_s", "status"
+        "  {:>12} {:>10} {:>12} {:>12} {:>12}  status",
+        "density", "altitude", "flutter_m_s", "f_hz", "diverg_m_s"
     );
     for row in &t.rows {
         let cell = |i: usize, none: &str| {

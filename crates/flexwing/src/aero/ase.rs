@@ -980,8 +980,7 @@ pub fn statespace_flutter(
     };
     let mut points = Vec::new();
     let mut findings = Vec::new();
-    for j in 0..nb {
-        let t = &track[j];
+    for (j, t) in track.iter().enumerate() {
         if let Some(&l) = t.first()
             && pole_zeta(l) < 0.0
         {

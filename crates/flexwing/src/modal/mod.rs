@@ -519,7 +519,10 @@ mod penalty_filter_tests {
         assert!(f.keep(100.0, 0.6, 0.05));
         assert!(!f.keep(1e12, 1.0, 1.0));
         let w = f.warnings(10.0);
-        assert!(w.iter().any(|w| w.contains("1 artificial root mode(s) dropped")));
+        assert!(
+            w.iter()
+                .any(|w| w.contains("1 artificial root mode(s) dropped"))
+        );
         assert!(w.iter().any(|w| w.contains("kept as a wing mode")));
     }
 }
