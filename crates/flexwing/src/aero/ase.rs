@@ -952,7 +952,12 @@ pub fn statespace_flutter(
         let scale = 0.01 * modes.omega_rad_s[j];
         let span = u1 - u0;
         let (mut u, mut l, mut step) = (u0, l0, span);
+        let mut solves = 0;
         while u != u1 {
+            solves += 1;
+            if solves > super::flutter::MAX_TRACK_SOLVES {
+                return Ok(None);
+            }
             let target = if (u1 - u).abs() <= step.abs() * (1.0 + 1e-12) {
                 u1
             } else {

@@ -31,6 +31,8 @@ use crate::model::Model;
 pub const TRACK_MIN_MAC: f64 = 0.9;
 /// See [`TRACK_MIN_MAC`].
 pub const TRACK_MAX_DP: f64 = 0.1;
+/// Most solves one re-tracking may take before it gives up (the crossing is then unresolved).
+pub const MAX_TRACK_SOLVES: usize = 400;
 /// A refined crossing is a smooth flutter crossing when ζ changes by at most this across the
 /// final bracket (width = the speed tolerance); a larger change is a root that jumped.
 pub const MAX_BRACKET_ZETA_STEP: f64 = 0.02;
@@ -577,13 +579,18 @@ impl FlutterProblem<'_> {
 
     /// Follows the root `from` at speed `u0` continuously to speed `u1` (either direction),
     /// halving the step where a step is not continuous; `None` when the step falls below
-    /// 1e-6 of the interval (the root cannot be followed).
+    /// 1e-6 of the interval or after [`MAX_TRACK_SOLVES`] solves (the root cannot be followed).
     fn track(&self, mode: usize, u0: f64, from: &Root, u1: f64) -> Result<Option<Root>, Error> {
         let scale = self.modes.omega_rad_s[mode];
         let span = u1 - u0;
         let (mut u, mut r) = (u0, from.clone());
         let mut step = span;
+        let mut solves = 0;
         while u != u1 {
+            solves += 1;
+            if solves > MAX_TRACK_SOLVES {
+                return Ok(None);
+            }
             let target = if (u1 - u).abs() <= step.abs() * (1.0 + 1e-12) {
                 u1
             } else {
