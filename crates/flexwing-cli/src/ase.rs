@@ -6,6 +6,7 @@ use flexwing::model::isa_density;
 use flexwing::time::{Hold, discretize};
 use flexwing::{Error, InputError, io, modal};
 
+use crate::common::outln;
 use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, load_model};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -134,7 +135,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         .iter()
         .filter(|p| p.im > 0.0)
         .max_by(|x, y| x.re.total_cmp(&y.re));
-    println!(
+    outln!(
         "{} at U = {} m/s, ρ = {rho:.4} kg/m³: {} states ({} modes, {} aerodynamic lags, {} flap and actuator), {} -> {}",
         model.title,
         a.speed,
@@ -147,17 +148,17 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         ss.states.iter().filter(|s| s.starts_with("flap")).count(),
         ss.channel_summary(),
         a.out.display()
-    );
+    )?;
     match least {
-        Some(p) => println!(
+        Some(p) => outln!(
             "  {} unstable poles; least-damped oscillatory pole {:.4} {:+.4}i (ζ = {:.5}, {:.3} Hz)",
             unstable,
             p.re,
             p.im,
             -p.re / p.norm(),
             p.im / (2.0 * std::f64::consts::PI)
-        ),
-        None => println!("  {unstable} unstable poles"),
+        )?,
+        None => outln!("  {unstable} unstable poles")?,
     }
     Ok(())
 }
@@ -222,12 +223,12 @@ fn roger_plant(
             })?;
     let ks: Vec<f64> = (0..=40).map(|i| a.k_max * i as f64 / 40.0).collect();
     let fit = flexwing::aero::rfa::fit(&aero, &ks, &a.lags)?;
-    println!(
+    outln!(
         "Roger fit over k = 0..{}: {} lags, max error {:.3e} of max |Q|",
         a.k_max,
         a.lags.len(),
         fit.max_rel_error
-    );
+    )?;
     let cs = modes.shapes().transpose() * cv * modes.shapes();
     fit.plant(modes, &cs, a.speed, rho, &forces, &outs)
 }

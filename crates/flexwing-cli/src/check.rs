@@ -5,6 +5,7 @@ use flexwing::model::{Damping, Support};
 use flexwing::{Error, modal};
 
 use crate::common::Options;
+use crate::common::outln;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -16,12 +17,12 @@ pub fn run(a: Args, _opts: &Options) -> Result<(), Error> {
     let model = crate::common::load_model(Some(&a.case))?;
     let s = assemble(&model);
     let first = modal::solve(&s, Some(1))?;
-    println!("{}: ok", a.case.display());
-    println!("  title        {}", model.title);
-    println!("  segments     {}", model.segments.len());
+    outln!("{}: ok", a.case.display())?;
+    outln!("  title        {}", model.title)?;
+    outln!("  segments     {}", model.segments.len())?;
     for (i, seg) in model.segments.iter().enumerate() {
         let p = seg.props;
-        println!(
+        outln!(
             "    [{}] length {} m, {} elements, EI {:.4e} N·m², GJ {:.4e} N·m², m {} kg/m, j {:.4e} kg·m, cg_offset {} m",
             i + 1,
             seg.length_m,
@@ -31,11 +32,11 @@ pub fn run(a: Args, _opts: &Options) -> Result<(), Error> {
             p.m,
             p.j,
             p.cg_offset_m
-        );
+        )?;
     }
-    println!("  nodes        {}", model.node_count());
-    println!("  elements     {}", model.elements.len());
-    println!(
+    outln!("  nodes        {}", model.node_count())?;
+    outln!("  elements     {}", model.elements.len())?;
+    outln!(
         "  DoFs         {} free{}",
         modal::available(&s),
         match model.support {
@@ -43,11 +44,11 @@ pub fn run(a: Args, _opts: &Options) -> Result<(), Error> {
             Support::Penalty { .. } =>
                 format!(" + {} penalized root DoFs", s.dofs.penalized().len()),
         }
-    );
-    println!("  span         {} m", model.span_m());
-    println!("  total mass   {:.6} kg", model.total_mass_kg());
-    println!("  point masses {}", model.point_masses.len());
-    println!(
+    )?;
+    outln!("  span         {} m", model.span_m())?;
+    outln!("  total mass   {:.6} kg", model.total_mass_kg())?;
+    outln!("  point masses {}", model.point_masses.len())?;
+    outln!(
         "  damping      {}",
         match &model.damping {
             Damping::None => "none".to_string(),
@@ -59,12 +60,12 @@ pub fn run(a: Args, _opts: &Options) -> Result<(), Error> {
             ),
             Damping::Structural { g } => format!("structural g = {g}"),
         }
-    );
-    println!(
+    )?;
+    outln!(
         "  first mode   {:.4} rad/s ({:.4} Hz, {})",
         first.omega_rad_s[0],
         first.f_hz()[0],
         first.labels[0].as_str()
-    );
+    )?;
     Ok(())
 }

@@ -51,19 +51,68 @@ pub fn load_model(case: Option<&Path>) -> Result<Model, Error> {
     }
 }
 
-/// Checks every output target before any work is done, so a bad path fails fast.
+/// Set when an output goes to standard output (`-`): the summaries then go to stderr.
+static STDOUT_TAKEN: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Checks every output target before any work is done, so a bad path fails fast and nothing is
+/// written when one of them is bad: each must be a writable regular file (or `-`, standard
+/// output), absent unless --force, and no two may be the same file.
 pub fn check_outputs(paths: &[&Option<PathBuf>], opts: &Options) -> Result<(), Error> {
-    for p in paths.iter().filter_map(|p| p.as_ref()) {
-        flexwing::io::atomic::check_target(p, opts.force)?;
+    let set: Vec<(&str, &Path)> = paths
+        .iter()
+        .filter_map(|p| p.as_deref())
+        .map(|p| ("output", p))
+        .collect();
+    flexwing::io::atomic::check_targets(&set, opts.force)?;
+    if set.iter().any(|(_, p)| flexwing::io::atomic::is_stdout(p)) {
+        STDOUT_TAKEN.store(true, std::sync::atomic::Ordering::Relaxed);
     }
     Ok(())
 }
 
+/// A failed write to standard output.
+pub fn stdout_error(e: std::io::Error) -> Error {
+    Error::Io {
+        path: PathBuf::from("standard output"),
+        source: e,
+    }
+}
+
+/// One line of a command's summary: on stdout, or on stderr when an output took stdout (`-`).
+/// Write errors (a full disk, a closed pipe) are returned, never a panic.
+pub fn out_line(args: std::fmt::Arguments) -> Result<(), Error> {
+    use std::io::Write;
+    if STDOUT_TAKEN.load(std::sync::atomic::Ordering::Relaxed) {
+        let _ = writeln!(std::io::stderr(), "{args}");
+        return Ok(());
+    }
+    let mut o = std::io::stdout().lock();
+    writeln!(o, "{args}").map_err(stdout_error)
+}
+
+/// `println!` that returns the write error: `outln!("…", x)?`.
+macro_rules! outln {
+    () => {
+        $crate::common::out_line(format_args!(""))
+    };
+    ($($arg:tt)*) => {
+        $crate::common::out_line(format_args!($($arg)*))
+    };
+}
+pub(crate) use outln;
+
+/// Prints one JSON document on stdout, returning a write error.
+pub fn try_print_json(value: &serde_json::Value) -> Result<(), Error> {
+    let mut text = serde_json::to_string_pretty(value).unwrap_or_default();
+    text.push('\n');
+    flexwing::io::atomic::write_stdout(text.as_bytes())
+}
+
+/// Prints one JSON document on stdout; a write error ends the process (exit 1, with a message).
 pub fn print_json(value: &serde_json::Value) {
-    println!(
-        "{}",
-        serde_json::to_string_pretty(value).unwrap_or_default()
-    );
+    if let Err(e) = try_print_json(value) {
+        crate::fatal(&e);
+    }
 }
 
 use flexwing::assembly::{

@@ -5,7 +5,8 @@ use flexwing::frequency::{self, Frf};
 use flexwing::{Error, modal, plot};
 use serde_json::json;
 
-use crate::common::{ChannelArgs, Options, check_outputs, plant_for, prepare, print_json};
+use crate::common::outln;
+use crate::common::{ChannelArgs, Options, check_outputs, plant_for, prepare, try_print_json};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -127,7 +128,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 }));
             }
         }
-        print_json(&json!({ "omega_rad_s": frf.omega_rad_s, "channels": channels }));
+        try_print_json(&json!({ "omega_rad_s": frf.omega_rad_s, "channels": channels }))?;
         return Ok(());
     }
     let (unit, scale) = if a.hz {
@@ -135,14 +136,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     } else {
         ("rad/s", 1.0)
     };
-    println!(
+    outln!(
         "{} — {} points from {:.4} to {:.4} {unit}",
         title,
         frf.omega_rad_s.len(),
         frf.omega_rad_s[0] * scale,
         frf.omega_rad_s[frf.omega_rad_s.len() - 1] * scale
-    );
-    println!(
+    )?;
+    outln!(
         "natural frequencies ({unit}): {}",
         modes
             .omega_rad_s
@@ -151,7 +152,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             .map(|(w, n)| format!("{n} {:.3}", w * scale))
             .collect::<Vec<_>>()
             .join(", ")
-    );
+    )?;
     for o in 0..frf.outputs.len() {
         for i in 0..frf.inputs.len() {
             let peaks: Vec<String> = frf
@@ -172,7 +173,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                     )
                 })
                 .collect();
-            println!(
+            outln!(
                 "  {} -> {}: peaks {unit}: {}",
                 frf.inputs[i],
                 frf.outputs[o],
@@ -181,7 +182,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 } else {
                     peaks.join(", ")
                 }
-            );
+            )?;
         }
     }
     Ok(())

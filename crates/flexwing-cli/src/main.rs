@@ -98,8 +98,89 @@ fn restore_sigpipe() {
     }
 }
 
+/// Interrupts (SIGINT, SIGTERM, SIGHUP) remove the temporary files and directories being written
+/// before the process dies of the signal: they are blocked in every thread and taken by one
+/// thread that waits for them (no code runs in a signal handler). A file-size limit (SIGXFSZ) is
+/// ignored, so the write fails with EFBIG and is reported like a full disk.
+fn handle_signals() {
+    #[cfg(unix)]
+    // SAFETY: plain libc calls on a signal set we own, before any other thread is started (the
+    // threads started later inherit the mask).
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+            libc::sigaddset(&mut set, sig);
+        }
+        if libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut()) != 0 {
+            return;
+        }
+        let spawned = std::thread::Builder::new()
+            .name("signals".into())
+            .spawn(move || {
+                let mut sig: libc::c_int = 0;
+                if libc::sigwait(&set, &mut sig) != 0 {
+                    return;
+                }
+                flexwing::io::atomic::remove_temps();
+                // Die of the signal itself, so the parent sees how the process ended.
+                libc::signal(sig, libc::SIG_DFL);
+                let mut one: libc::sigset_t = std::mem::zeroed();
+                libc::sigemptyset(&mut one);
+                libc::sigaddset(&mut one, sig);
+                libc::pthread_sigmask(libc::SIG_UNBLOCK, &one, std::ptr::null_mut());
+                libc::raise(sig);
+                std::process::exit(128 + sig);
+            });
+        if spawned.is_err() {
+            libc::pthread_sigmask(libc::SIG_UNBLOCK, &set, std::ptr::null_mut());
+        }
+    }
+}
+
+/// Ends the process after an error: temporary files removed, one line on stderr, the error's
+/// exit code. A closed standard output (EPIPE with SIGPIPE ignored by the parent) ends quietly
+/// with 0, as `head` expects of a producer.
+pub fn fatal(e: &flexwing::Error) -> ! {
+    flexwing::io::atomic::remove_temps();
+    if let flexwing::Error::Io { source, .. } = e {
+        if source.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+    }
+    eprintln!("error: {e}");
+    std::process::exit(e.exit_code());
+}
+
+/// A write to standard output that still panics (a `println!` somewhere) is reported as the
+/// write error it is (exit 1), not as a crash (exit 101).
+fn stdout_panics_are_errors() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if let Some(rest) = msg.strip_prefix("failed printing to stdout: ") {
+            flexwing::io::atomic::remove_temps();
+            if rest.contains("Broken pipe") {
+                std::process::exit(0);
+            }
+            eprintln!("error: standard output: {rest}");
+            std::process::exit(1);
+        }
+        flexwing::io::atomic::remove_temps();
+        default(info);
+    }));
+}
+
 fn main() {
     restore_sigpipe();
+    handle_signals();
+    stdout_panics_are_errors();
     let cli = Cli::parse();
     let opts = common::Options {
         force: cli.force,
@@ -125,21 +206,21 @@ fn main() {
         Command::Sweep(a) => sweep::run(a, &cli.set, &opts),
         Command::Completions { shell } => {
             use clap::CommandFactory;
-            clap_complete::generate(
-                shell,
-                &mut Cli::command(),
-                "flexwing",
-                &mut std::io::stdout(),
-            );
-            Ok(())
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "flexwing", &mut script);
+            flexwing::io::atomic::write_stdout(&script)
         }
+    });
+    // What is still buffered (a last line without a newline) must reach stdout too.
+    let result = result.and_then(|()| {
+        use std::io::Write;
+        std::io::stdout().flush().map_err(common::stdout_error)
     });
     if opts.verbose {
         eprintln!("timing: peak resident memory: {:.1} MiB", peak_rss_mib());
     }
     if let Err(e) = result {
-        eprintln!("error: {e}");
-        std::process::exit(e.exit_code());
+        fatal(&e);
     }
 }
 

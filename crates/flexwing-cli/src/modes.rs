@@ -4,7 +4,8 @@ use flexwing::assembly::assemble;
 use flexwing::{Error, modal, plot};
 use serde_json::json;
 
-use crate::common::{Options, check_outputs, load_model, print_json};
+use crate::common::outln;
+use crate::common::{Options, check_outputs, load_model, try_print_json};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -146,7 +147,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 })
             })
             .collect();
-        print_json(&json!({
+        try_print_json(&json!({
             "title": model.title,
             "dof_count": avail,
             "element_count": model.elements.len(),
@@ -154,21 +155,21 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "solve_seconds": seconds,
             "warning": warning,
             "modes": list,
-        }));
+        }))?;
     } else {
-        println!(
+        outln!(
             "{} — {} DoFs, {} nodes, span {} m",
             model.title,
             avail,
             model.node_count(),
             model.span_m()
-        );
-        println!(
+        )?;
+        outln!(
             "{} modes by {} in {seconds:.3} s",
             modes.len(),
             modes.solver.describe()
-        );
-        println!(
+        )?;
+        outln!(
             "{:>5}  {:<5} {:<8} {:>12} {:>10} {:>8} {:>8} {:>9} {:>9}",
             "mode",
             "name",
@@ -179,9 +180,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "torsion",
             "residual",
             "err_est"
-        );
+        )?;
         for i in 0..modes.len() {
-            println!(
+            outln!(
                 "{:>5}  {:<5} {:<8} {:>12.4} {:>10.4} {:>8.3} {:>8.3} {:>9.1e} {:>9.1e}",
                 i + 1,
                 modes.names[i],
@@ -192,7 +193,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 modes.torsion_fraction[i],
                 modes.residuals[i],
                 modes.accuracy[i].total()
-            );
+            )?;
         }
     }
     Ok(())

@@ -14,6 +14,7 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{self, Hold, Signal, TimeHistory};
 use flexwing::{Error, InputError, frequency, modal};
 
+use crate::common::outln;
 use crate::common::{Options, load_model};
 
 #[derive(clap::Args)]
@@ -353,11 +354,11 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         write_atomic(path, bytes, true)?;
     }
     write_atomic(&dir.join("index.html"), html.as_bytes(), true)?;
-    println!(
+    outln!(
         "{}: report written to {} ({} files)",
         model.title,
         dir.join("index.html").display(),
         page.files.len() + 1 + page.body.matches("<figure").count()
-    );
+    )?;
     Ok(())
 }

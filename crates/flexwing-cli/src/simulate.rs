@@ -4,6 +4,7 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{self, Hold, Signal, TimeHistory, newmark};
 use flexwing::{Error, InputError, modal, plot};
 
+use crate::common::outln;
 use crate::common::{Options, check_mode_count, check_outputs, prepare};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -252,7 +253,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             opts.force,
         )?;
     }
-    println!(
+    outln!(
         "{} — {} steps of {} s ({} s) by {}, {:.3} s",
         p.model.title,
         steps,
@@ -264,8 +265,8 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             Method::Newmark => "Newmark",
         },
         elapsed.as_secs_f64()
-    );
-    report_outputs(&history);
+    )?;
+    report_outputs(&history)?;
     Ok(())
 }
 
@@ -351,23 +352,24 @@ fn simulate_plant(
     if let Some(path) = &a.plot {
         plot::save(&plot::time_response(&title, &history), path, opts.force)?;
     }
-    println!(
+    outln!(
         "{title} — {steps} steps of {} s ({duration} s), {} states, {:.3} s",
         a.dt,
         ss.n_states(),
         elapsed.as_secs_f64()
-    );
-    report_outputs(&history);
+    )?;
+    report_outputs(&history)?;
     Ok(())
 }
 
 /// Peak and final value of every output, one line each.
-fn report_outputs(history: &TimeHistory) {
+fn report_outputs(history: &TimeHistory) -> Result<(), Error> {
     for (label, y) in history.outputs.iter().zip(&history.y) {
         let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        println!(
+        outln!(
             "  {label}: peak |y| = {peak:.6e}, final = {:.6e}",
             y.last().copied().unwrap_or(0.0)
-        );
+        )?;
     }
+    Ok(())
 }

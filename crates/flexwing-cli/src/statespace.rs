@@ -4,6 +4,7 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{Hold, discretize};
 use flexwing::{Error, InputError, io};
 
+use crate::common::outln;
 use crate::common::{ChannelArgs, Options, check_outputs, prepare};
 
 #[derive(clap::Args)]
@@ -57,12 +58,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         ss = discretize(&ss, dt, Hold::Zoh);
     }
     io::write_state_space(&ss, &a.out, opts.force)?;
-    println!(
+    outln!(
         "{}: {} states, {} -> {}",
         p.model.title,
         ss.n_states(),
         ss.channel_summary(),
         a.out.display()
-    );
+    )?;
     Ok(())
 }

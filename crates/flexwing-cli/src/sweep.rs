@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use flexwing::io::journal::Journal;
+use flexwing::io::journal::{Fingerprint, Journal, fnv1a64};
 use flexwing::model::overrides::{self, Override};
 use flexwing::sweep::{Analysis, Axis, Design, Shard, points};
 use flexwing::{Error, InputError};
@@ -37,8 +37,8 @@ pub struct Args {
     /// Worker threads [default: all cores].
     #[arg(long)]
     jobs: Option<usize>,
-    /// Results, one row per point as it completes; an existing file of the same sweep is resumed
-    /// (--force starts afresh).
+    /// Results, one row per point as it completes, under a first comment line that fingerprints
+    /// the sweep; an existing file of the same sweep is resumed (--force starts afresh).
     #[arg(long, value_name = "FILE")]
     csv: PathBuf,
     /// Run only shard I of N (I = 1..=N): points p with p mod N = I − 1.
@@ -62,6 +62,49 @@ enum SampleArg {
 /// A result field made safe for the CSV (no separators inside).
 fn field(s: &str) -> String {
     s.replace([',', '\n', '\r'], ";")
+}
+
+/// What makes two runs the same sweep: the case text, the axes (paths and values, bit for bit),
+/// the analysis, the design and the shard.
+fn fingerprint(
+    case_text: &str,
+    axes: &[Axis],
+    analysis: &Analysis,
+    design: Design,
+    shard: Shard,
+) -> Fingerprint {
+    let mut bytes = Vec::new();
+    for ax in axes {
+        bytes.extend_from_slice(ax.path.as_bytes());
+        bytes.push(0);
+        bytes.push(u8::from(ax.log));
+        for v in &ax.values {
+            bytes.extend_from_slice(&v.to_bits().to_le_bytes());
+        }
+    }
+    let names: Vec<String> = axes
+        .iter()
+        .map(|ax| format!("{}[{}]", ax.path, ax.values.len()))
+        .collect();
+    let analysis = match analysis {
+        Analysis::Modes { count } => format!("modes:count={count}"),
+        Analysis::Flutter { modes } => format!("flutter:modes={modes}"),
+    };
+    let design = match design {
+        Design::Grid => "grid".to_string(),
+        Design::Random { count, seed } => format!("random:samples={count}:seed={seed}"),
+        Design::LatinHypercube { count, seed } => format!("lhs:samples={count}:seed={seed}"),
+    };
+    Fingerprint(vec![
+        ("case".into(), fnv1a64(case_text.as_bytes())),
+        (
+            "axes".into(),
+            format!("{}:{}", names.join("+"), fnv1a64(&bytes)),
+        ),
+        ("analysis".into(), analysis),
+        ("design".into(), design),
+        ("shard".into(), format!("{}/{}", shard.index, shard.count)),
+    ])
 }
 
 pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
@@ -100,7 +143,24 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         AnalysisArg::Modes => Analysis::Modes { count: a.count },
         AnalysisArg::Flutter => Analysis::Flutter { modes: a.modes },
     };
+    if flexwing::io::atomic::is_stdout(&a.csv) {
+        return Err(InputError::new(
+            "--csv",
+            "a sweep writes a file it can resume and lock, not standard output",
+        )
+        .hint("name a file, e.g. --csv sweep.csv")
+        .into());
+    }
+    // A resumable file may exist; it must be a regular file in an existing directory.
+    flexwing::io::atomic::check_target(&a.csv, true).map_err(|e| match e {
+        Error::Input(mut i) => {
+            i.field = "--csv".into();
+            Error::Input(i)
+        }
+        e => e,
+    })?;
     let (table, text) = overrides::case_table(a.case.as_deref())?;
+    let fingerprint = fingerprint(&text, &axes, &analysis, design, shard);
     let pts = points(&axes, design);
     let at = |p: &[f64]| -> Vec<Override> {
         axes.iter()
@@ -122,7 +182,7 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
     header.extend(axes.iter().map(|ax| ax.path.clone()));
     header.extend(analysis.columns());
     header.push("error".into());
-    let journal = Journal::open(&a.csv, &header, opts.force)?;
+    let journal = Journal::open(&a.csv, &fingerprint, &header, opts.force)?;
     let todo: Vec<usize> = (0..pts.len())
         .filter(|&p| shard.owns(p) && !journal.done.contains(&p.to_string()))
         .collect();
@@ -169,6 +229,7 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
     });
     bar.finish_and_clear();
     result?;
+    journal.into_inner().expect("journal").finish()?;
     let failed = *failures.lock().expect("counter");
     eprintln!(
         "sweep: {} points computed{} in {:.2} s with {jobs} job(s){}{} → {}",

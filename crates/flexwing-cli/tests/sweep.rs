@@ -8,6 +8,7 @@ fn rows(path: &std::path::Path) -> Vec<Vec<String>> {
     std::fs::read_to_string(path)
         .unwrap()
         .lines()
+        .filter(|l| !l.starts_with('#'))
         .skip(1)
         .map(|l| l.split(',').map(String::from).collect())
         .collect()
@@ -34,7 +35,7 @@ fn grid_sweep_of_the_mass_follows_the_scaling_law() {
     let header = std::fs::read_to_string(&csv)
         .unwrap()
         .lines()
-        .next()
+        .find(|l| !l.starts_with('#'))
         .unwrap()
         .to_string();
     assert_eq!(header, "point,segment.1.m,f1_hz,f2_hz,f3_hz,error");
@@ -75,7 +76,7 @@ fn a_killed_sweep_resumes_without_redoing_points() {
         .unwrap();
     // Wait until some rows are in, then kill hard (no chance to clean up).
     let t0 = std::time::Instant::now();
-    while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 10 {
+    while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 11 {
         assert!(t0.elapsed().as_secs() < 60, "no progress");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }

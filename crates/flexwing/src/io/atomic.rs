@@ -1,11 +1,67 @@
-//! Atomic file output: temp file in the target's directory, then rename.
+//! Safe file output: every file is written to a temporary sibling, checked (every write, then
+//! `fsync`) and moved into place only when complete.
+//!
+//! - Only regular files are written: an existing directory, device node, FIFO or socket under the
+//!   output name is refused, with or without `--force` (a symlink is judged by what it points to).
+//! - Without `force` the final name is created exclusively (a hard link of the finished temporary
+//!   file, which fails when the name exists), so two runs on one output cannot both succeed.
+//! - With `force` the temporary file takes the permissions of the file it replaces, then is
+//!   renamed over it (atomic on POSIX).
+//! - `-` is standard output, for the text formats that allow it (the callers decide).
+//! - The temporary files and directories alive at any moment are listed in a registry, so that a
+//!   signal handler can remove them ([`remove_temps`]) before the process dies.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use crate::error::{Error, InputError};
 
+/// Temporary files and directories being written now.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Records a temporary path (file or directory) to remove if the process is interrupted.
+pub fn register_temp(path: &Path) {
+    if let Ok(mut l) = LIVE.lock() {
+        l.push(path.to_path_buf());
+    }
+}
+
+/// Forgets a temporary path (it was renamed into place or removed).
+pub fn unregister_temp(path: &Path) {
+    if let Ok(mut l) = LIVE.lock() {
+        if let Some(i) = l.iter().rposition(|p| p == path) {
+            l.swap_remove(i);
+        }
+    }
+}
+
+/// Removes every registered temporary file and directory (on a signal or a fatal error).
+pub fn remove_temps() {
+    let paths = match LIVE.lock() {
+        Ok(mut l) => std::mem::take(&mut *l),
+        Err(p) => std::mem::take(&mut *p.into_inner()),
+    };
+    for p in paths {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.is_dir() => {
+                let _ = std::fs::remove_dir_all(&p);
+            }
+            Ok(_) => {
+                let _ = std::fs::remove_file(&p);
+            }
+            Err(_) => {}
+        }
+    }
+}
+
+/// `-`: standard output.
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
 /// Temporary sibling of `path`, keeping its extension (plot backends pick the format by it).
-fn temp_path(path: &Path) -> PathBuf {
+pub fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
@@ -17,20 +73,73 @@ fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}{ext}", std::process::id()))
 }
 
-/// Checks that `path` may be written: its directory exists, and it does not exist unless `force`.
-pub fn check_target(path: &Path, force: bool) -> Result<(), Error> {
-    if path.exists() && !force {
-        return Err(InputError::new(
-            "",
-            format!("{}: output file already exists", path.display()),
-        )
-        .hint("pass --force to overwrite it")
-        .into());
+fn kind(m: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = m.file_type();
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
     }
-    let dir = path
-        .parent()
+    if m.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file"
+    }
+}
+
+fn not_regular(path: &Path, m: &std::fs::Metadata) -> Error {
+    InputError::new(
+        "",
+        format!(
+            "{}: output is {}; flexwing writes only regular files (even with --force)",
+            path.display(),
+            kind(m)
+        ),
+    )
+    .hint("choose another file name, or '-' for standard output where the format allows")
+    .into()
+}
+
+fn exists(path: &Path) -> Error {
+    InputError::new(
+        "",
+        format!("{}: output file already exists", path.display()),
+    )
+    .hint("pass --force to overwrite it")
+    .into()
+}
+
+/// The directory a path's file goes in (`.` for a bare name).
+pub fn parent_dir(path: &Path) -> &Path {
+    path.parent()
         .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+        .unwrap_or(Path::new("."))
+}
+
+/// Checks that `path` may be written: its directory exists, it is not a directory, device, FIFO
+/// or socket, and it does not exist unless `force`. `-` (standard output) always passes.
+pub fn check_target(path: &Path, force: bool) -> Result<(), Error> {
+    if is_stdout(path) {
+        return Ok(());
+    }
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => return Err(not_regular(path, &m)),
+        Ok(_) if !force => return Err(exists(path)),
+        _ => {}
+    }
+    if std::fs::symlink_metadata(path).is_ok() && std::fs::metadata(path).is_err() && !force {
+        // A dangling symlink: the exclusive link below would fail, say so now.
+        return Err(exists(path));
+    }
+    let dir = parent_dir(path);
     if !dir.is_dir() {
         return Err(InputError::new(
             "",
@@ -45,15 +154,107 @@ pub fn check_target(path: &Path, force: bool) -> Result<(), Error> {
     Ok(())
 }
 
-/// Writes `bytes` to `path` atomically.
+/// A name that identifies the file a path would write, to find two outputs of one command that
+/// are the same file (`x.csv`, `./x.csv`, `dir/../x.csv`).
+fn identity(path: &Path) -> PathBuf {
+    if is_stdout(path) {
+        return PathBuf::from("-");
+    }
+    let dir = std::fs::canonicalize(parent_dir(path)).unwrap_or_else(|_| parent_dir(path).into());
+    match path.file_name() {
+        Some(n) => dir.join(n),
+        None => path.to_path_buf(),
+    }
+}
+
+/// Checks the whole set of outputs of a command before anything is written: each as
+/// [`check_target`], and no two naming the same file (or both standard output). Each path comes
+/// with the flag that named it, for the message.
+pub fn check_targets(outputs: &[(&str, &Path)], force: bool) -> Result<(), Error> {
+    let mut seen: Vec<(PathBuf, &str)> = Vec::new();
+    for &(flag, path) in outputs {
+        let id = identity(path);
+        if let Some((_, other)) = seen.iter().find(|(p, _)| *p == id) {
+            return Err(InputError::new(
+                flag,
+                format!(
+                    "'{}' is also the output of {other}; each output needs its own file",
+                    path.display()
+                ),
+            )
+            .hint("give the outputs different names")
+            .into());
+        }
+        seen.push((id, flag));
+        check_target(path, force).map_err(|e| match e {
+            Error::Input(mut i) if i.field.is_empty() => {
+                i.field = flag.to_string();
+                Error::Input(i)
+            }
+            e => e,
+        })?;
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to standard output, checking the write and the flush.
+pub fn write_stdout(bytes: &[u8]) -> Result<(), Error> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(bytes)
+        .and_then(|()| out.flush())
+        .map_err(|e| Error::Io {
+            path: PathBuf::from("standard output"),
+            source: e,
+        })
+}
+
+/// Writes `bytes` to `path` atomically (`-`: standard output).
 pub fn write_atomic(path: &Path, bytes: &[u8], force: bool) -> Result<(), Error> {
+    if is_stdout(path) {
+        return write_stdout(bytes);
+    }
     write_atomic_with(path, force, |tmp| {
         std::fs::write(tmp, bytes).map_err(|e| e.to_string())
     })
 }
 
-/// Lets `write` produce the file at a temporary path, then renames it to `path`. The temporary
-/// file is removed when `write` fails.
+fn sync_dir(dir: &Path) {
+    // Best effort: some file systems refuse to fsync a directory.
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+/// Moves the finished temporary file `tmp` to `path`: exclusively without `force`, else by
+/// rename with the replaced file's permissions.
+fn commit(tmp: &Path, path: &Path, force: bool) -> Result<(), Error> {
+    let io = |e: std::io::Error| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => return Err(not_regular(path, &m)),
+        Ok(m) if force => {
+            std::fs::set_permissions(tmp, m.permissions()).map_err(io)?;
+            return std::fs::rename(tmp, path).map_err(io);
+        }
+        Ok(_) => return Err(exists(path)),
+        Err(_) if force => return std::fs::rename(tmp, path).map_err(io),
+        Err(_) => {}
+    }
+    match std::fs::hard_link(tmp, path) {
+        Ok(()) => {
+            let _ = std::fs::remove_file(tmp);
+            Ok(())
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(exists(path)),
+        // A file system without hard links: the name was free a moment ago.
+        Err(_) => std::fs::rename(tmp, path).map_err(io),
+    }
+}
+
+/// Lets `write` produce the file at a temporary path, checks it reached the disk (`fsync`), then
+/// moves it to `path` (see the module doc). The temporary file is removed on any failure.
 pub fn write_atomic_with(
     path: &Path,
     force: bool,
@@ -61,18 +262,24 @@ pub fn write_atomic_with(
 ) -> Result<(), Error> {
     check_target(path, force)?;
     let tmp = temp_path(path);
-    if let Err(message) = write(&tmp) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::Write {
+    let _ = std::fs::remove_file(&tmp);
+    register_temp(&tmp);
+    let result = write(&tmp)
+        .and_then(|()| {
+            std::fs::File::open(&tmp)
+                .and_then(|f| f.sync_all())
+                .map_err(|e| e.to_string())
+        })
+        .map_err(|message| Error::Write {
             path: path.to_path_buf(),
             message,
-        });
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
+        })
+        .and_then(|()| commit(&tmp, path, force));
+    if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
-        Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        }
-    })
+    } else {
+        sync_dir(parent_dir(path));
+    }
+    unregister_temp(&tmp);
+    result
 }

@@ -26,7 +26,11 @@ pub enum ExportFormat {
 }
 
 impl ExportFormat {
+    /// By extension; `-` (standard output) is JSON.
     pub fn from_path(path: &Path) -> Result<ExportFormat, Error> {
+        if super::atomic::is_stdout(path) {
+            return Ok(ExportFormat::Json);
+        }
         match path
             .extension()
             .and_then(|e| e.to_str())
@@ -39,7 +43,7 @@ impl ExportFormat {
             _ => Err(InputError::new(
                 "--out",
                 format!(
-                    "'{}': the file must end in .json, .npz or .mat",
+                    "'{}': the file must end in .json, .npz or .mat, or be - (JSON on standard output)",
                     path.display()
                 ),
             )
@@ -130,45 +134,134 @@ fn write_npz(ss: &StateSpace, path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn mat_matrix(m: &Mat<f64>) -> Result<matrw::MatVariable, String> {
-    // MATLAB stores column-major.
-    let data: Vec<f64> = (0..m.ncols())
-        .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)]))
-        .collect();
-    matrw::NumericArray::new(
-        vec![m.nrows(), m.ncols()],
-        matrw::MatlabType::from(data),
-        None,
-    )
-    .map(matrw::MatVariable::NumericArray)
-    .map_err(|e| format!("{e:?}"))
+// MAT-file level 5 (MATLAB v7 with compressed elements), written here rather than through a
+// crate: every matrix must stay `double` (a generic writer may store integral data as uint8) and
+// every write must be checked.
+const MI_INT8: u32 = 1;
+const MI_UINT16: u32 = 4;
+const MI_INT32: u32 = 5;
+const MI_UINT32: u32 = 6;
+const MI_DOUBLE: u32 = 9;
+const MI_MATRIX: u32 = 14;
+const MI_COMPRESSED: u32 = 15;
+const MX_CELL: u32 = 1;
+const MX_CHAR: u32 = 4;
+const MX_DOUBLE: u32 = 6;
+
+/// One data element: tag, data, zero padding to 8 bytes.
+fn mat_element(out: &mut Vec<u8>, ty: u32, data: &[u8]) {
+    out.extend_from_slice(&ty.to_le_bytes());
+    out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    out.extend_from_slice(data);
+    out.resize(out.len().next_multiple_of(8), 0);
 }
 
-fn mat_labels(labels: &[String]) -> matrw::MatVariable {
-    matrw::MatVariable::from(
-        labels
-            .iter()
-            .map(|l| matrw::MatVariable::from(l.as_str()))
-            .collect::<Vec<_>>(),
+/// A miMATRIX element: flags, dimensions, name, then the class's contents.
+fn mat_array(name: &str, class: u32, dims: [usize; 2], contents: &[u8]) -> Result<Vec<u8>, String> {
+    let mut body = Vec::new();
+    let mut flags = class.to_le_bytes().to_vec();
+    flags.extend_from_slice(&0u32.to_le_bytes());
+    mat_element(&mut body, MI_UINT32, &flags);
+    let mut d = Vec::new();
+    for n in dims {
+        let n = i32::try_from(n)
+            .map_err(|_| format!("{name}: dimension {n} is too large for a MAT-file"))?;
+        d.extend_from_slice(&n.to_le_bytes());
+    }
+    mat_element(&mut body, MI_INT32, &d);
+    mat_element(&mut body, MI_INT8, name.as_bytes());
+    body.extend_from_slice(contents);
+    let mut out = Vec::new();
+    u32::try_from(body.len())
+        .map_err(|_| format!("{name}: larger than 4 GiB, too large for a MAT-file"))?;
+    mat_element(&mut out, MI_MATRIX, &body);
+    Ok(out)
+}
+
+fn mat_double(name: &str, m: &Mat<f64>) -> Result<Vec<u8>, String> {
+    // MATLAB stores column-major.
+    let mut data = Vec::with_capacity(8 * m.nrows() * m.ncols());
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            data.extend_from_slice(&m[(i, j)].to_le_bytes());
+        }
+    }
+    let mut contents = Vec::new();
+    mat_element(&mut contents, MI_DOUBLE, &data);
+    mat_array(name, MX_DOUBLE, [m.nrows(), m.ncols()], &contents)
+}
+
+/// A column cell array of char rows.
+fn mat_labels(name: &str, labels: &[String]) -> Result<Vec<u8>, String> {
+    let mut contents = Vec::new();
+    for l in labels {
+        let units: Vec<u16> = l.encode_utf16().collect();
+        let mut chars = Vec::new();
+        mat_element(
+            &mut chars,
+            MI_UINT16,
+            &units
+                .iter()
+                .flat_map(|u| u.to_le_bytes())
+                .collect::<Vec<_>>(),
+        );
+        contents.extend(mat_array("", MX_CHAR, [1, units.len()], &chars)?);
+    }
+    mat_array(name, MX_CELL, [labels.len(), 1], &contents)
+}
+
+/// The bytes of the `.mat` file of a state space.
+pub fn mat_bytes(ss: &StateSpace) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    let mut text = format!(
+        "MATLAB 5.0 MAT-file, Platform: flexwing {}, Created by: flexwing",
+        env!("CARGO_PKG_VERSION")
     )
+    .into_bytes();
+    text.resize(116, b' ');
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&[0u8; 8]);
+    out.extend_from_slice(&0x0100u16.to_le_bytes());
+    out.extend_from_slice(b"IM");
+    let dt = Mat::from_fn(1, 1, |_, _| ss.dt);
+    let vars = [
+        mat_double("A", &ss.a)?,
+        mat_double("B", &ss.b)?,
+        mat_double("C", &ss.c)?,
+        mat_double("D", &ss.d)?,
+        mat_double("dt", &dt)?,
+        mat_labels("states", &ss.states)?,
+        mat_labels("inputs", &ss.inputs)?,
+        mat_labels("outputs", &ss.outputs)?,
+    ];
+    for v in vars {
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+        z.write_all(&v).map_err(|e| e.to_string())?;
+        let z = z.finish().map_err(|e| e.to_string())?;
+        let n = u32::try_from(z.len())
+            .map_err(|_| "a compressed matrix is larger than 4 GiB".to_string())?;
+        out.extend_from_slice(&MI_COMPRESSED.to_le_bytes());
+        out.extend_from_slice(&n.to_le_bytes());
+        out.extend_from_slice(&z);
+    }
+    Ok(out)
 }
 
 fn write_mat(ss: &StateSpace, path: &Path) -> Result<(), String> {
-    let mut f = matrw::MatFile::new();
-    for (name, m) in [("A", &ss.a), ("B", &ss.b), ("C", &ss.c), ("D", &ss.d)] {
-        f.insert(name, mat_matrix(m)?);
-    }
-    f.insert("dt", matrw::MatVariable::from(ss.dt));
-    f.insert("states", mat_labels(&ss.states));
-    f.insert("inputs", mat_labels(&ss.inputs));
-    f.insert("outputs", mat_labels(&ss.outputs));
-    let p = path.to_str().ok_or("path is not UTF-8")?;
-    matrw::save_matfile_v7(p, f, true).map_err(|e| format!("{e:?}"))
+    std::fs::write(path, mat_bytes(ss)?).map_err(|e| e.to_string())
 }
 
 /// Writes a state space, atomically, in the format of the extension.
 pub fn write_state_space(ss: &StateSpace, path: &Path, force: bool) -> Result<(), Error> {
     let format = ExportFormat::from_path(path)?;
+    if super::atomic::is_stdout(path) {
+        let mut text = serde_json::to_vec(&to_json(ss)).map_err(|e| Error::Write {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        text.push(b'\n');
+        return super::atomic::write_stdout(&text);
+    }
     write_atomic_with(path, force, |tmp| match format {
         ExportFormat::Json => std::fs::write(
             tmp,

@@ -21,12 +21,14 @@ impl Table {
         debug_assert_eq!(row.len(), self.headers.len());
         self.rows.push(row);
     }
+    /// The CSV text; text cells that a spreadsheet would run as a formula are neutralized
+    /// ([`cell`]).
     pub fn to_csv(&self) -> Vec<u8> {
         let mut w = csv::Writer::from_writer(Vec::new());
         // Writing to a Vec cannot fail.
-        let _ = w.write_record(&self.headers);
+        let _ = w.write_record(self.headers.iter().map(|c| cell(c).into_owned()));
         for r in &self.rows {
-            let _ = w.write_record(r);
+            let _ = w.write_record(r.iter().map(|c| cell(c).into_owned()));
         }
         w.into_inner().unwrap_or_default()
     }
@@ -38,4 +40,17 @@ impl Table {
 /// Shortest representation that reads back to the same float (Rust's `Display` for f64).
 pub fn num(x: f64) -> String {
     format!("{x}")
+}
+
+/// A CSV cell safe to open in a spreadsheet (OWASP "CSV injection"): text starting with `=`, `+`,
+/// `-`, `@`, a tab or a carriage return gets a leading `'`, so it is shown as text instead of
+/// being run as a formula. Numbers (`-1.5e-3`, `-inf`) and the placeholder `-` are left as they
+/// are.
+pub fn cell(s: &str) -> std::borrow::Cow<'_, str> {
+    let risky = s.starts_with(['=', '+', '-', '@', '\t', '\r']) && s != "-";
+    if risky && s.trim().parse::<f64>().is_err() {
+        std::borrow::Cow::Owned(format!("'{s}"))
+    } else {
+        std::borrow::Cow::Borrowed(s)
+    }
 }
