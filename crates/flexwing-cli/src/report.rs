@@ -24,7 +24,9 @@ use crate::common::{Options, load_model};
 pub struct Args {
     /// Case file (TOML); the built-in paper wing when omitted.
     case: Option<PathBuf>,
-    /// Output directory (created if missing); index.html and the figure and table files go there.
+    /// Output directory; index.html and the figure and table files go there. Built beside it and
+    /// renamed into place when complete; an existing non-empty directory is replaced only with
+    /// --force (and only when it holds files alone, as a report does).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
 }
@@ -164,28 +166,203 @@ fn summary_tables(model: &Model, dofs: usize) -> (Table, Table) {
     (t, s)
 }
 
-pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
-    let dir = a.out.clone();
-    if dir.exists() && !dir.is_dir() {
-        return Err(InputError::new(
-            "--out",
-            format!("{} exists and is not a directory", dir.display()),
-        )
-        .into());
-    }
-    if dir.join("index.html").exists() && !opts.force {
-        return Err(InputError::new(
-            "--out",
-            format!("{} already exists", dir.join("index.html").display()),
-        )
-        .hint("pass --force to overwrite the report")
-        .into());
-    }
-    let model = load_model(a.case.as_deref())?;
-    std::fs::create_dir_all(&dir).map_err(|e| Error::Io {
-        path: dir.clone(),
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |e| Error::Io {
+        path: path.to_path_buf(),
         source: e,
-    })?;
+    }
+}
+
+/// What a report directory may replace: nothing, or an empty directory; with --force a directory
+/// of files only (a report's layout). A directory with subdirectories is never replaced.
+fn check_report_dir(out: &Path, force: bool) -> Result<(), Error> {
+    let refuse = |msg: String, hint: &str| -> Error {
+        InputError::new("--out", format!("{}: {msg}", out.display()))
+            .hint(hint)
+            .into()
+    };
+    if flexwing::io::atomic::is_stdout(out) || out.file_name().is_none() {
+        return Err(refuse(
+            "a report is a directory; name one".into(),
+            "e.g. --out wing_report",
+        ));
+    }
+    let parent = flexwing::io::atomic::parent_dir(out);
+    if !parent.is_dir() {
+        return Err(refuse(
+            format!("the parent directory {} does not exist", parent.display()),
+            "create it first",
+        ));
+    }
+    let meta = match std::fs::metadata(out) {
+        Ok(m) => m,
+        Err(_) => return Ok(()),
+    };
+    if !meta.is_dir() {
+        return Err(refuse(
+            "exists and is not a directory".into(),
+            "choose another --out",
+        ));
+    }
+    let mut entries = std::fs::read_dir(out)
+        .map_err(io_error(out))?
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(io_error(out))?;
+    if entries.is_empty() {
+        return Ok(());
+    }
+    if !force {
+        return Err(refuse(
+            format!(
+                "directory exists and is not empty ({} entries)",
+                entries.len()
+            ),
+            "pass --force to replace it with the new report, or choose another --out",
+        ));
+    }
+    entries.retain(|e| e.file_type().map_or(true, |t| !t.is_file()));
+    if let Some(e) = entries.first() {
+        return Err(refuse(
+            format!(
+                "holds {} that is not a file, so it is not a report --force may replace",
+                e.path().display()
+            ),
+            "choose another --out",
+        ));
+    }
+    Ok(())
+}
+
+/// The temporary directory a report is built in; removed when dropped before [`Staging::commit`].
+struct Staging(PathBuf);
+
+impl Staging {
+    fn create(out: &Path) -> Result<Staging, Error> {
+        let tmp = flexwing::io::atomic::temp_path(out);
+        let _ = std::fs::remove_dir_all(&tmp);
+        flexwing::io::atomic::register_temp(&tmp);
+        let staging = Staging(tmp.clone());
+        std::fs::create_dir(&tmp).map_err(io_error(&tmp))?;
+        Ok(staging)
+    }
+
+    /// Moves the finished report to `out`: a new name, an empty directory, or (`force`) the
+    /// directory of an earlier report, which is removed.
+    fn commit(self, out: &Path, force: bool) -> Result<(), Error> {
+        check_report_dir(out, force)?;
+        let tmp = &self.0;
+        if let Ok(d) = std::fs::File::open(tmp) {
+            let _ = d.sync_all();
+        }
+        let empty = std::fs::read_dir(out).map(|mut d| d.next().is_none());
+        match empty {
+            // Absent: claim the name exclusively (another run may have created it meanwhile).
+            Err(_) => rename_noreplace(tmp, out).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    InputError::new(
+                        "--out",
+                        format!("{}: created by another run meanwhile", out.display()),
+                    )
+                    .hint("pass --force to replace it")
+                    .into()
+                } else {
+                    io_error(out)(e)
+                }
+            })?,
+            // rename(2) replaces an empty directory atomically.
+            Ok(true) => std::fs::rename(tmp, out).map_err(io_error(out))?,
+            Ok(false) => {
+                let old = out.with_file_name(format!(
+                    ".{}.old-{}",
+                    out.file_name().unwrap_or_default().to_string_lossy(),
+                    std::process::id()
+                ));
+                std::fs::rename(out, &old).map_err(io_error(out))?;
+                if let Err(e) = std::fs::rename(tmp, out) {
+                    let _ = std::fs::rename(&old, out);
+                    return Err(io_error(out)(e));
+                }
+                let _ = std::fs::remove_dir_all(&old);
+            }
+        }
+        if let Ok(d) = std::fs::File::open(flexwing::io::atomic::parent_dir(out)) {
+            let _ = d.sync_all();
+        }
+        flexwing::io::atomic::unregister_temp(tmp);
+        std::mem::forget(self);
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+        flexwing::io::atomic::unregister_temp(&self.0);
+    }
+}
+
+/// rename(2) that fails when `to` exists (Linux renameat2 RENAME_NOREPLACE; elsewhere a check
+/// first).
+fn rename_noreplace(from: &Path, to: &Path) -> std::io::Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let c = |p: &Path| std::ffi::CString::new(p.as_os_str().as_bytes());
+        let (f, t) = (c(from)?, c(to)?);
+        // SAFETY: two NUL-terminated paths we own, relative to the working directory.
+        let r = unsafe {
+            libc::renameat2(
+                libc::AT_FDCWD,
+                f.as_ptr(),
+                libc::AT_FDCWD,
+                t.as_ptr(),
+                libc::RENAME_NOREPLACE,
+            )
+        };
+        if r == 0 {
+            return Ok(());
+        }
+        let e = std::io::Error::last_os_error();
+        // File systems without RENAME_NOREPLACE: fall back to the check below.
+        if !matches!(e.raw_os_error(), Some(libc::EINVAL) | Some(libc::ENOSYS)) {
+            return Err(e);
+        }
+    }
+    if std::fs::symlink_metadata(to).is_ok() {
+        return Err(std::io::ErrorKind::AlreadyExists.into());
+    }
+    std::fs::rename(from, to)
+}
+
+pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
+    let out = a.out.clone();
+    // An error in the staging directory names the file the user asked for.
+    let staged = flexwing::io::atomic::temp_path(&out);
+    let unstage = |p: PathBuf| match p.strip_prefix(&staged) {
+        Ok(rest) => out.join(rest),
+        Err(_) => p,
+    };
+    build(a, opts).map_err(|e| match e {
+        Error::Write { path, message } => Error::Write {
+            path: unstage(path),
+            message,
+        },
+        Error::Io { path, source } => Error::Io {
+            path: unstage(path),
+            source,
+        },
+        e => e,
+    })
+}
+
+fn build(a: Args, opts: &Options) -> Result<(), Error> {
+    let out = a.out.clone();
+    check_report_dir(&out, opts.force)?;
+    let model = load_model(a.case.as_deref())?;
+    // Built in a temporary sibling, renamed into place when complete: a failed or interrupted
+    // report leaves nothing behind.
+    let staging = Staging::create(&out)?;
+    let dir = staging.0.clone();
     let s = assemble(&model);
     let avail = modal::available(&s);
     let modes = modal::solve(&s, Some(if avail <= 60 { avail } else { 10 }))?;
@@ -354,10 +531,11 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         write_atomic(path, bytes, true)?;
     }
     write_atomic(&dir.join("index.html"), html.as_bytes(), true)?;
+    staging.commit(&out, opts.force)?;
     outln!(
         "{}: report written to {} ({} files)",
         model.title,
-        dir.join("index.html").display(),
+        out.join("index.html").display(),
         page.files.len() + 1 + page.body.matches("<figure").count()
     )?;
     Ok(())

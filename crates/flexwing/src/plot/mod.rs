@@ -22,7 +22,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::{Error, InputError};
-use crate::io::write_atomic_with;
+use crate::io::write_atomic;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -55,7 +55,11 @@ pub enum Format {
 }
 
 impl Format {
+    /// By extension; `-` (standard output) is SVG.
     pub fn from_path(path: &Path) -> Result<Format, Error> {
+        if crate::io::atomic::is_stdout(path) {
+            return Ok(Format::Svg);
+        }
         match path
             .extension()
             .and_then(|e| e.to_str())
@@ -66,7 +70,10 @@ impl Format {
             Some("png") => Ok(Format::Png),
             _ => Err(InputError::new(
                 "--plot",
-                format!("'{}': plot file must end in .svg or .png", path.display()),
+                format!(
+                    "'{}': plot file must end in .svg or .png, or be - (SVG on standard output)",
+                    path.display()
+                ),
             )
             .into()),
         }
@@ -86,19 +93,40 @@ pub fn to_svg(fig: &impl Figure) -> Result<String, String> {
     Ok(s)
 }
 
-/// Writes a figure to `path` (.svg or .png) atomically.
+/// Renders a figure to PNG bytes (drawn in memory, so a write error is reported by the file
+/// writer, not as a drawing error).
+pub fn to_png(fig: &impl Figure) -> Result<Vec<u8>, String> {
+    register_font();
+    let (w, h) = fig.size();
+    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        fig.draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+    wr.write_image_data(&rgb).map_err(|e| e.to_string())?;
+    wr.finish().map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+/// Writes a figure to `path` (.svg or .png; `-`: SVG on standard output) atomically.
 pub fn save(fig: &impl Figure, path: &Path, force: bool) -> Result<(), Error> {
     let format = Format::from_path(path)?;
-    register_font();
-    write_atomic_with(path, force, |tmp| match format {
-        Format::Svg => std::fs::write(tmp, to_svg(fig)?).map_err(|e| e.to_string()),
-        Format::Png => {
-            let root = BitMapBackend::new(tmp, fig.size()).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| e.to_string())?;
-            fig.draw(&root)?;
-            root.present().map_err(|e| e.to_string())
-        }
-    })
+    let bytes = match format {
+        Format::Svg => to_svg(fig).map(String::into_bytes),
+        Format::Png => to_png(fig),
+    }
+    .map_err(|message| Error::Write {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    write_atomic(path, &bytes, force)
 }
 
 /// A qualitative palette (Tableau 10), one colour per curve.
