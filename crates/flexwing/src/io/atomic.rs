@@ -283,3 +283,58 @@ pub fn write_atomic_with(
     unregister_temp(&tmp);
     result
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The registry is global: these tests run one at a time.
+    static SERIAL: Mutex<()> = Mutex::new(());
+
+    /// Two runs on one output without --force: the one that finishes second is refused, even
+    /// when the name was free at its start (the exclusive link), and the first's file is intact.
+    #[test]
+    fn a_name_taken_while_writing_is_not_clobbered() {
+        let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.csv");
+        let r = write_atomic_with(&path, false, |tmp| {
+            std::fs::write(&path, "the other run").unwrap();
+            std::fs::write(tmp, "this run").map_err(|e| e.to_string())
+        });
+        assert!(matches!(r, Err(Error::Input(_))), "{r:?}");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "the other run");
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(left.len(), 1, "temporary file removed");
+        assert!(LIVE.lock().unwrap().is_empty());
+    }
+
+    /// A failing writer leaves neither the file nor its temporary, and nothing registered.
+    #[test]
+    fn a_failed_write_leaves_nothing() {
+        let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.bin");
+        let r = write_atomic_with(&path, false, |tmp| {
+            std::fs::write(tmp, "half").unwrap();
+            Err("disk on fire".into())
+        });
+        assert!(matches!(r, Err(Error::Write { .. })), "{r:?}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn remove_temps_removes_registered_files_and_directories() {
+        let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join(".a.tmp-1");
+        let d = dir.path().join(".b.tmp-1");
+        std::fs::write(&f, "x").unwrap();
+        std::fs::create_dir(&d).unwrap();
+        std::fs::write(d.join("c"), "y").unwrap();
+        register_temp(&f);
+        register_temp(&d);
+        remove_temps();
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+}

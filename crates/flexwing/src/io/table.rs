@@ -54,3 +54,31 @@ pub fn cell(s: &str) -> std::borrow::Cow<'_, str> {
         std::borrow::Cow::Borrowed(s)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formula_text_is_neutralized_and_numbers_are_not() {
+        for (c, want) in [
+            ("=1+2", "'=1+2"),
+            ("+A1", "'+A1"),
+            ("-A1", "'-A1"),
+            ("@SUM(A1)", "'@SUM(A1)"),
+            ("\tx", "'\tx"),
+            ("-1.5e-3", "-1.5e-3"),
+            ("+2", "+2"),
+            ("-inf", "-inf"),
+            ("-", "-"),
+            ("1B", "1B"),
+            ("", ""),
+        ] {
+            assert_eq!(cell(c), want, "{c:?}");
+        }
+        let mut t = Table::new(&["name", "value"]);
+        t.push(vec!["=cmd|' /C calc'!A0".into(), "-3".into()]);
+        let csv = String::from_utf8(t.to_csv()).unwrap();
+        assert_eq!(csv, "name,value\n'=cmd|' /C calc'!A0,-3\n");
+    }
+}

@@ -17,9 +17,11 @@ for k in "abcd":
     assert np.array_equal(z[k], ref[k]), f"npz {k} differs"
     assert m[k.upper()].shape == ref[k].shape, (k, m[k.upper()].shape)
     assert np.array_equal(m[k.upper()], ref[k]), f"mat {k.upper()} differs"
+    assert m[k.upper()].dtype == np.float64, f"mat {k.upper()} is {m[k.upper()].dtype}, not double"
 for k in ("states", "inputs", "outputs"):
     assert list(z[k]) == j[k], (k, list(z[k]), j[k])
     mat_labels = [str(x[0]) for x in m[k].ravel()]
     assert mat_labels == j[k], (k, mat_labels, j[k])
 assert float(z["dt"]) == j["dt"] and float(m["dt"].ravel()[0]) == j["dt"]
+assert m["dt"].dtype == np.float64, f"mat dt is {m['dt'].dtype}, not double"
 print(f"export round trip ok: {ref['a'].shape[0]} states, {len(j['inputs'])} inputs, {len(j['outputs'])} outputs")
