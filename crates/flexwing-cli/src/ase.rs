@@ -7,7 +7,7 @@ use flexwing::time::{Hold, discretize};
 use flexwing::{Error, InputError, io, modal};
 
 use crate::common::outln;
-use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, load_model};
+use crate::common::{ChannelArgs, Options, check_mode_count, check_named_outputs, load_model};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum AeroArg {
@@ -81,7 +81,7 @@ pub fn density(
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     io::export::ExportFormat::from_path(&a.out)?;
-    check_outputs(&[&Some(a.out.clone())], opts)?;
+    check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
     if !(a.speed > 0.0 && a.speed.is_finite()) {
         return Err(
             InputError::new("--speed", format!("speed must be > 0 m/s, got {}", a.speed)).into(),

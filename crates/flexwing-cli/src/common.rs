@@ -58,10 +58,18 @@ static STDOUT_TAKEN: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBo
 /// written when one of them is bad: each must be a writable regular file (or `-`, standard
 /// output), absent unless --force, and no two may be the same file.
 pub fn check_outputs(paths: &[&Option<PathBuf>], opts: &Options) -> Result<(), Error> {
+    let named: Vec<(&str, &Option<PathBuf>)> = paths.iter().map(|p| ("", *p)).collect();
+    check_named_outputs(&named, opts)
+}
+
+/// [`check_outputs`] with the flag of each output, which the messages then name.
+pub fn check_named_outputs(
+    paths: &[(&str, &Option<PathBuf>)],
+    opts: &Options,
+) -> Result<(), Error> {
     let set: Vec<(&str, &Path)> = paths
         .iter()
-        .filter_map(|p| p.as_deref())
-        .map(|p| ("output", p))
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (*flag, p)))
         .collect();
     flexwing::io::atomic::check_targets(&set, opts.force)?;
     if set.iter().any(|(_, p)| flexwing::io::atomic::is_stdout(p)) {

@@ -6,7 +6,9 @@ use flexwing::{Error, modal, plot};
 use serde_json::json;
 
 use crate::common::outln;
-use crate::common::{ChannelArgs, Options, check_outputs, plant_for, prepare, try_print_json};
+use crate::common::{
+    ChannelArgs, Options, check_named_outputs, plant_for, prepare, try_print_json,
+};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -47,7 +49,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
         plot::Format::from_path(p)?;
     }
-    check_outputs(&[&a.csv, &a.plot], opts)?;
+    check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     let grid = a
         .omega
         .as_deref()

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use flexwing::Error;
 use flexwing::assembly::assemble;
 
-use crate::common::{Options, check_outputs, load_model};
+use crate::common::{Options, check_named_outputs, load_model};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -17,7 +17,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
-    check_outputs(&[&Some(a.out.clone())], opts)?;
+    check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
     let model = load_model(a.case.as_deref())?;
     let s = opts.timed("assembly", || assemble(&model));
     opts.timed("write", || {

@@ -5,7 +5,7 @@ use flexwing::{Error, modal, plot};
 use serde_json::json;
 
 use crate::common::outln;
-use crate::common::{Options, check_outputs, load_model, try_print_json};
+use crate::common::{Options, check_named_outputs, load_model, try_print_json};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -91,7 +91,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
         plot::Format::from_path(p)?;
     }
-    check_outputs(&[&a.csv, &a.plot], opts)?;
+    check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     let modal_opts = a.modal_options()?;
     let model = load_model(a.case.as_deref())?;
     let s = opts.timed("assembly", || assemble(&model));

@@ -5,7 +5,7 @@ use flexwing::time::{self, Hold, Signal, TimeHistory, newmark};
 use flexwing::{Error, InputError, modal, plot};
 
 use crate::common::outln;
-use crate::common::{Options, check_mode_count, check_outputs, prepare};
+use crate::common::{Options, check_mode_count, check_named_outputs, prepare};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Method {
@@ -81,7 +81,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
         plot::Format::from_path(p)?;
     }
-    check_outputs(&[&a.csv, &a.plot], opts)?;
+    check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     if !(a.dt > 0.0 && a.dt.is_finite()) {
         return Err(
             InputError::new("--dt", format!("time step must be > 0 s, got {}", a.dt)).into(),

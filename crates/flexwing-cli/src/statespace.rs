@@ -5,7 +5,7 @@ use flexwing::time::{Hold, discretize};
 use flexwing::{Error, InputError, io};
 
 use crate::common::outln;
-use crate::common::{ChannelArgs, Options, check_outputs, prepare};
+use crate::common::{ChannelArgs, Options, check_named_outputs, prepare};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -29,7 +29,7 @@ pub struct Args {
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     io::export::ExportFormat::from_path(&a.out)?;
-    check_outputs(&[&Some(a.out.clone())], opts)?;
+    check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
     if let Some(dt) = a.discrete
         && !(dt > 0.0 && dt.is_finite())
     {

@@ -169,16 +169,21 @@ fn identity(path: &Path) -> PathBuf {
 
 /// Checks the whole set of outputs of a command before anything is written: each as
 /// [`check_target`], and no two naming the same file (or both standard output). Each path comes
-/// with the flag that named it, for the message.
+/// with the flag that named it (or `""`), for the message.
 pub fn check_targets(outputs: &[(&str, &Path)], force: bool) -> Result<(), Error> {
     let mut seen: Vec<(PathBuf, &str)> = Vec::new();
     for &(flag, path) in outputs {
         let id = identity(path);
         if let Some((_, other)) = seen.iter().find(|(p, _)| *p == id) {
+            let twice = if flag.is_empty() || other.is_empty() {
+                "is named for two outputs".to_string()
+            } else {
+                format!("is also the output of {other}")
+            };
             return Err(InputError::new(
                 flag,
                 format!(
-                    "'{}' is also the output of {other}; each output needs its own file",
+                    "'{}' {twice}; each output needs its own file",
                     path.display()
                 ),
             )
