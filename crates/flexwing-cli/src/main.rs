@@ -144,10 +144,10 @@ fn handle_signals() {
 /// with 0, as `head` expects of a producer.
 pub fn fatal(e: &flexwing::Error) -> ! {
     flexwing::io::atomic::remove_temps();
-    if let flexwing::Error::Io { source, .. } = e {
-        if source.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
+    if let flexwing::Error::Io { source, .. } = e
+        && source.kind() == std::io::ErrorKind::BrokenPipe
+    {
+        std::process::exit(0);
     }
     eprintln!("error: {e}");
     std::process::exit(e.exit_code());

@@ -29,10 +29,10 @@ pub fn register_temp(path: &Path) {
 
 /// Forgets a temporary path (it was renamed into place or removed).
 pub fn unregister_temp(path: &Path) {
-    if let Ok(mut l) = LIVE.lock() {
-        if let Some(i) = l.iter().rposition(|p| p == path) {
-            l.swap_remove(i);
-        }
+    if let Ok(mut l) = LIVE.lock()
+        && let Some(i) = l.iter().rposition(|p| p == path)
+    {
+        l.swap_remove(i);
     }
 }
 
