@@ -124,6 +124,7 @@ fn handle_signals() {
                     return;
                 }
                 flexwing::io::atomic::remove_temps();
+                flexwing::io::atomic::remove_created();
                 // Die of the signal itself, so the parent sees how the process ended.
                 libc::signal(sig, libc::SIG_DFL);
                 let mut one: libc::sigset_t = std::mem::zeroed();
@@ -139,8 +140,8 @@ fn handle_signals() {
     }
 }
 
-/// Ends the process after an error: temporary files removed, one line on stderr, the error's
-/// exit code. A closed standard output (EPIPE with SIGPIPE ignored by the parent) ends quietly
+/// Ends the process after an error: temporary files and the outputs this run already created
+/// removed (a command leaves all its outputs or none), one line on stderr, the error's exit code. A closed standard output (EPIPE with SIGPIPE ignored by the parent) ends quietly
 /// with 0, as `head` expects of a producer.
 pub fn fatal(e: &flexwing::Error) -> ! {
     flexwing::io::atomic::remove_temps();
@@ -149,6 +150,7 @@ pub fn fatal(e: &flexwing::Error) -> ! {
     {
         std::process::exit(0);
     }
+    flexwing::io::atomic::remove_created();
     eprintln!("error: {e}");
     std::process::exit(e.exit_code());
 }
@@ -169,6 +171,7 @@ fn stdout_panics_are_errors() {
             if rest.contains("Broken pipe") {
                 std::process::exit(0);
             }
+            flexwing::io::atomic::remove_created();
             eprintln!("error: standard output: {rest}");
             std::process::exit(1);
         }

@@ -52,7 +52,8 @@ fn not_a_panic(o: &std::process::Output) {
 }
 
 /// Before: `statespace`/`ase --out x.mat` under `ulimit -f` exited 0 and left a truncated file.
-/// Now every write is checked: exit 1, the reason, no file, no temporary file.
+/// Now every write is checked: exit 1, the reason (one line, no Debug text), no file, no
+/// temporary file, and no output of the same command written before the failing one.
 #[test]
 fn a_file_size_limit_fails_the_mat_write_and_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
@@ -72,6 +73,32 @@ fn a_file_size_limit_fails_the_mat_write_and_leaves_nothing() {
         ),
         (vec!["statespace", "--out", "ss.npz"], 1),
         (vec!["modes", "--plot", "m.png"], 4),
+        (
+            vec![
+                "matrices",
+                "--set",
+                "segment.1.elements=200",
+                "--out",
+                "w.npz",
+            ],
+            1,
+        ),
+        // The CSV fits, the PNG does not: the command leaves neither (all outputs or none).
+        (vec!["modes", "--csv", "m.csv", "--plot", "m.png"], 4),
+        (
+            vec![
+                "simulate",
+                "--input",
+                "5.v",
+                "--signal",
+                "chirp:0:25:10",
+                "--output",
+                "5.v",
+                "--csv",
+                "s.csv",
+            ],
+            10,
+        ),
     ] {
         let o = shell(
             &format!("cd '{}' && ulimit -f {limit} &&", d.display()),

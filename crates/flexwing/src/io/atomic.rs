@@ -20,6 +20,27 @@ use crate::error::{Error, InputError};
 /// Temporary files and directories being written now.
 static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
+/// Output files this process created (not those it replaced with `force`): a command that fails
+/// after writing some of its outputs removes them ([`remove_created`]), so it leaves all or none.
+static CREATED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn created(path: &Path) {
+    if let Ok(mut l) = CREATED.lock() {
+        l.push(path.to_path_buf());
+    }
+}
+
+/// Removes the output files this process created (after a failure or an interrupt).
+pub fn remove_created() {
+    let paths = match CREATED.lock() {
+        Ok(mut l) => std::mem::take(&mut *l),
+        Err(p) => std::mem::take(&mut *p.into_inner()),
+    };
+    for p in paths {
+        let _ = std::fs::remove_file(&p);
+    }
+}
+
 /// Records a temporary path (file or directory) to remove if the process is interrupted.
 pub fn register_temp(path: &Path) {
     if let Ok(mut l) = LIVE.lock() {
@@ -244,18 +265,23 @@ fn commit(tmp: &Path, path: &Path, force: bool) -> Result<(), Error> {
             return std::fs::rename(tmp, path).map_err(io);
         }
         Ok(_) => return Err(exists(path)),
-        Err(_) if force => return std::fs::rename(tmp, path).map_err(io),
+        Err(_) if force => {
+            std::fs::rename(tmp, path).map_err(io)?;
+            created(path);
+            return Ok(());
+        }
         Err(_) => {}
     }
     match std::fs::hard_link(tmp, path) {
         Ok(()) => {
             let _ = std::fs::remove_file(tmp);
-            Ok(())
         }
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(exists(path)),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Err(exists(path)),
         // A file system without hard links: the name was free a moment ago.
-        Err(_) => std::fs::rename(tmp, path).map_err(io),
+        Err(_) => std::fs::rename(tmp, path).map_err(io)?,
     }
+    created(path);
+    Ok(())
 }
 
 /// Lets `write` produce the file at a temporary path, checks it reached the disk (`fsync`), then

@@ -114,9 +114,17 @@ fn nd(m: &Mat<f64>) -> Array2<f64> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)])
 }
 
+/// An NPZ archive is built in memory and then written as one checked write: a failing file
+/// under the zip writer would only be reported by its destructor, on stderr.
+type MemNpz = NpzWriter<std::io::Cursor<Vec<u8>>>;
+
+fn npz_file(npz: MemNpz, path: &Path) -> Result<(), String> {
+    let bytes = npz.finish().map_err(|e| e.to_string())?.into_inner();
+    std::fs::write(path, bytes).map_err(|e| e.to_string())
+}
+
 fn write_npz(ss: &StateSpace, path: &Path) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-    let mut npz = NpzWriter::new_compressed(file);
+    let mut npz = NpzWriter::new_compressed(std::io::Cursor::new(Vec::new()));
     let e = |x: ndarray_npy::WriteNpzError| x.to_string();
     for (name, m) in [("a", &ss.a), ("b", &ss.b), ("c", &ss.c), ("d", &ss.d)] {
         npz.add_array(name, &nd(m)).map_err(e)?;
@@ -130,8 +138,7 @@ fn write_npz(ss: &StateSpace, path: &Path) -> Result<(), String> {
     ] {
         npz.add_array(name, &npy_labels(l)?).map_err(e)?;
     }
-    npz.finish().map_err(e)?;
-    Ok(())
+    npz_file(npz, path)
 }
 
 // MAT-file level 5 (MATLAB v7 with compressed elements), written here rather than through a
@@ -292,8 +299,7 @@ pub fn write_matrices_npz(
     }
     let labels: Vec<String> = (0..s.len()).map(|i| s.dofs.label(i)).collect();
     write_atomic_with(path, force, |tmp| {
-        let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
-        let mut npz = NpzWriter::new_compressed(file);
+        let mut npz = NpzWriter::new_compressed(std::io::Cursor::new(Vec::new()));
         let e = |x: ndarray_npy::WriteNpzError| x.to_string();
         let mut mats = vec![("M", s.mass_sparse()), ("K", s.stiffness_sparse())];
         if let Some(c) = damping {
@@ -313,7 +319,6 @@ pub fn write_matrices_npz(
         npz.add_array("shape", &Array1::from(vec![n, n]))
             .map_err(e)?;
         npz.add_array("dofs", &npy_labels(&labels)?).map_err(e)?;
-        npz.finish().map_err(e)?;
-        Ok(())
+        npz_file(npz, tmp)
     })
 }
