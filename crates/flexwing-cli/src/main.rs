@@ -141,8 +141,9 @@ fn handle_signals() {
 }
 
 /// Ends the process after an error: temporary files and the outputs this run already created
-/// removed (a command leaves all its outputs or none), one line on stderr, the error's exit code. A closed standard output (EPIPE with SIGPIPE ignored by the parent) ends quietly
-/// with 0, as `head` expects of a producer.
+/// removed (a command leaves all its outputs or none), one line on stderr, the error's exit
+/// code. A closed standard output (EPIPE with SIGPIPE ignored by the parent) ends quietly with 0,
+/// as `head` expects of a producer.
 pub fn fatal(e: &flexwing::Error) -> ! {
     flexwing::io::atomic::remove_temps();
     if let flexwing::Error::Io { source, .. } = e
