@@ -196,14 +196,17 @@ impl Journal {
                     ));
                 }
                 None => {
-                    // Killed between the two lines of a fresh file.
+                    // Killed while the header of a fresh file was written.
+                    f.set_len(complete as u64).map_err(|e| io_err(path, e))?;
                     f.seek(std::io::SeekFrom::End(0))
                         .map_err(|e| io_err(path, e))?;
-                    if complete < text.len() {
-                        f.set_len(complete as u64).map_err(|e| io_err(path, e))?;
-                    }
                     f.write_all(format!("{head}\n").as_bytes())
                         .map_err(|e| io_err(path, e))?;
+                    return Ok(Journal {
+                        path: path.to_path_buf(),
+                        file: f,
+                        done,
+                    });
                 }
             }
             let mut seen: HashMap<String, usize> = HashMap::new();
@@ -258,5 +261,65 @@ impl Journal {
     /// Makes the rows durable (`fsync`); the lock is released when the journal is dropped.
     pub fn finish(self) -> Result<(), Error> {
         self.file.sync_all().map_err(|e| io_err(&self.path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fp(range: &str) -> Fingerprint {
+        Fingerprint(vec![
+            ("case".into(), fnv1a64(b"title = 'x'")),
+            ("axes".into(), range.into()),
+        ])
+    }
+
+    fn header() -> Vec<String> {
+        ["point", "m", "f1_hz", "error"].map(String::from).to_vec()
+    }
+
+    #[test]
+    fn fnv1a64_is_the_published_function() {
+        // Test vectors of the FNV reference (draft-eastlake-fnv).
+        assert_eq!(fnv1a64(b""), "fnv1a64:cbf29ce484222325");
+        assert_eq!(fnv1a64(b"a"), "fnv1a64:af63dc4c8601ec8c");
+        assert_eq!(fnv1a64(b"foobar"), "fnv1a64:85944171f73967e8");
+    }
+
+    #[test]
+    fn resume_appends_after_the_rows_and_refuses_another_sweep() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.csv");
+        {
+            let mut j = Journal::open(&p, &fp("a"), &header(), false).unwrap();
+            j.append(&["0".into(), "1".into(), "2.5".into(), "".into()])
+                .unwrap();
+            // Locked while open: a second journal on the file is refused.
+            let e = Journal::open(&p, &fp("a"), &header(), false).err().unwrap();
+            assert!(e.to_string().contains("being written"), "{e}");
+            j.finish().unwrap();
+        }
+        let j = Journal::open(&p, &fp("a"), &header(), false).unwrap();
+        assert_eq!(j.done, HashSet::from(["0".to_string()]));
+        drop(j);
+        let e = Journal::open(&p, &fp("b"), &header(), false).err().unwrap();
+        assert!(e.to_string().contains("axes (file: a, this run: b)"), "{e}");
+    }
+
+    #[test]
+    fn a_header_cut_by_a_kill_is_rewritten_in_place() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.csv");
+        std::fs::write(&p, format!("{}\npoint,m,f", fp("a").line())).unwrap();
+        let mut j = Journal::open(&p, &fp("a"), &header(), false).unwrap();
+        j.append(&["3".into(), "1".into(), "2".into(), "".into()])
+            .unwrap();
+        drop(j);
+        let t = std::fs::read_to_string(&p).unwrap();
+        assert_eq!(
+            t,
+            format!("{}\npoint,m,f1_hz,error\n3,1,2,\n", fp("a").line())
+        );
     }
 }
