@@ -57,7 +57,25 @@ static STDOUT_TAKEN: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBo
 /// Checks every output target before any work is done, so a bad path fails fast and nothing is
 /// written when one of them is bad: each must be a writable regular file (or `-`, standard
 /// output), absent unless --force, and no two may be the same file.
+///
+/// This unnamed form is for commands whose summary still prints on stdout: `-` is refused there,
+/// as the output would be mixed with the summary.
 pub fn check_outputs(paths: &[&Option<PathBuf>], opts: &Options) -> Result<(), Error> {
+    if let Some(p) = paths
+        .iter()
+        .filter_map(|p| p.as_deref())
+        .find(|p| flexwing::io::atomic::is_stdout(p))
+    {
+        return Err(flexwing::InputError::new(
+            "",
+            format!(
+                "'{}': this command prints its summary on standard output",
+                p.display()
+            ),
+        )
+        .hint("name a file for this output")
+        .into());
+    }
     let named: Vec<(&str, &Option<PathBuf>)> = paths.iter().map(|p| ("", *p)).collect();
     check_named_outputs(&named, opts)
 }

@@ -89,7 +89,7 @@ impl Args {
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
-        plot::Format::from_path(p)?;
+        plot::Format::for_flag(p, "--plot")?;
     }
     check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     let modal_opts = a.modal_options()?;

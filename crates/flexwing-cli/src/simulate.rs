@@ -79,7 +79,7 @@ const MAX_STEPS: usize = 50_000_000;
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
-        plot::Format::from_path(p)?;
+        plot::Format::for_flag(p, "--plot")?;
     }
     check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     if !(a.dt > 0.0 && a.dt.is_finite()) {

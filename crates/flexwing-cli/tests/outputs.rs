@@ -672,3 +672,39 @@ fn text_cells_cannot_be_formulas() {
     let modes = std::fs::read_to_string(&csv).unwrap();
     assert!(!modes.contains('\''), "{modes}");
 }
+
+/// Output messages name the flag the user gave (or only the path), never another flag, and carry
+/// no Debug text.
+#[test]
+fn output_messages_name_the_right_flag() {
+    let goland = example("goland_wing.toml");
+    for (args, has, not) in [
+        (
+            vec!["flutter", &goland, "--root-locus", "x.txt"],
+            "'x.txt': a plot file",
+            "--plot",
+        ),
+        (vec!["modes", "--plot", "x.txt"], "--plot: 'x.txt'", "Error"),
+        (
+            vec!["statespace", "--out", "x.txt"],
+            "--out: 'x.txt'",
+            "Error",
+        ),
+        (
+            vec!["flutter", &goland, "--csv", "-"],
+            "prints its summary on standard output",
+            "--plot",
+        ),
+        (
+            vec!["modes", "--csv", "/dev/null"],
+            "--csv: /dev/null",
+            "Os {",
+        ),
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(has) && !e.contains(not), "{args:?}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+    }
+}

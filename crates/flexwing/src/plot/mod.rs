@@ -55,7 +55,19 @@ pub enum Format {
 }
 
 impl Format {
-    /// By extension; `-` (standard output) is SVG.
+    /// [`Format::from_path`], the error naming `flag`.
+    pub fn for_flag(path: &Path, flag: &str) -> Result<Format, Error> {
+        Format::from_path(path).map_err(|e| match e {
+            Error::Input(mut i) => {
+                i.field = flag.to_string();
+                Error::Input(i)
+            }
+            e => e,
+        })
+    }
+
+    /// By extension; `-` (standard output) is SVG. The error names the path, not a flag (several
+    /// flags take plots: see [`Format::for_flag`]).
     pub fn from_path(path: &Path) -> Result<Format, Error> {
         if crate::io::atomic::is_stdout(path) {
             return Ok(Format::Svg);
@@ -69,9 +81,9 @@ impl Format {
             Some("svg") => Ok(Format::Svg),
             Some("png") => Ok(Format::Png),
             _ => Err(InputError::new(
-                "--plot",
+                "",
                 format!(
-                    "'{}': plot file must end in .svg or .png, or be - (SVG on standard output)",
+                    "'{}': a plot file must end in .svg or .png, or be - (SVG on standard output)",
                     path.display()
                 ),
             )
