@@ -708,3 +708,34 @@ fn output_messages_name_the_right_flag() {
         assert_eq!(e.trim().lines().count(), 1, "{e}");
     }
 }
+
+/// Before: two runs on one output without --force could both succeed (the second clobbering the
+/// first). Now, however the runs interleave, exactly one creates the file and the others are
+/// refused (exit 2): the name is claimed by an exclusive link of the finished file.
+#[test]
+fn of_concurrent_runs_on_one_output_exactly_one_succeeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("m.csv");
+    let children: Vec<_> = (0..6)
+        .map(|_| {
+            Command::new(bin())
+                .args(["modes", "--csv", csv.to_str().unwrap()])
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let outs: Vec<_> = children
+        .into_iter()
+        .map(|c| c.wait_with_output().unwrap())
+        .collect();
+    let ok = outs.iter().filter(|o| o.status.success()).count();
+    assert_eq!(ok, 1, "exactly one run writes the file");
+    for o in outs.iter().filter(|o| !o.status.success()) {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+        assert!(stderr(o).contains("already exists"), "{}", stderr(o));
+    }
+    assert!(std::fs::read_to_string(&csv).unwrap().starts_with("index,"));
+    no_temp_files(dir.path());
+}
