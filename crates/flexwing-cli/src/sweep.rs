@@ -183,6 +183,30 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
     header.extend(analysis.columns());
     header.push("error".into());
     let journal = Journal::open(&a.csv, &fingerprint, &header, opts.force)?;
+    let mut stray: Vec<usize> = journal
+        .done
+        .iter()
+        .filter_map(|p| p.parse::<usize>().ok())
+        .filter(|&p| p >= pts.len() || !shard.owns(p))
+        .collect();
+    stray.sort_unstable();
+    if let Some(p) = stray.first() {
+        return Err(InputError::new(
+            "--csv",
+            format!(
+                "'{}' has a row for point {p}, which is not a point of this sweep{} ({} points)",
+                a.csv.display(),
+                if shard == Shard::ALL {
+                    String::new()
+                } else {
+                    format!(" shard {}/{}", shard.index, shard.count)
+                },
+                pts.len()
+            ),
+        )
+        .hint("use another file, or --force to start this sweep afresh in it")
+        .into());
+    }
     let todo: Vec<usize> = (0..pts.len())
         .filter(|&p| shard.owns(p) && !journal.done.contains(&p.to_string()))
         .collect();

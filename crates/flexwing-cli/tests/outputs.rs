@@ -468,6 +468,10 @@ fn a_sweep_csv_with_bad_rows_is_refused() {
         (format!("{good}{row}\n"), "twice"),
         (format!("{good}1,2\n"), "line 6 is not a row"),
         (format!("{good}x,1,2,3,\n"), "point 'x'"),
+        (
+            format!("{good}7,1,2,3,\n"),
+            "point 7, which is not a point of this sweep",
+        ),
     ] {
         std::fs::write(&csv, &bad).unwrap();
         let o = run(&sweep_args(c, axis, &[]));
