@@ -167,12 +167,27 @@ fn only_regular_files_are_written() {
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
     let sub = dir.path().join("sub.csv");
     std::fs::create_dir(&sub).unwrap();
+    // A device node of our own (as root: a copy of /dev/null), so that a regression could not
+    // replace a real device; without the privilege, /dev/null is tried without --force only.
+    let dev = dir.path().join("dev.csv");
+    let d = std::ffi::CString::new(dev.to_str().unwrap()).unwrap();
+    // SAFETY: a NUL-terminated path; mknod fails harmlessly without the privilege.
+    let own_device =
+        unsafe { libc::mknod(d.as_ptr(), libc::S_IFCHR | 0o600, libc::makedev(1, 3)) } == 0;
+    let device = if own_device {
+        dev.to_str().unwrap()
+    } else {
+        "/dev/null"
+    };
     for (target, what) in [
-        ("/dev/null", "a device"),
+        (device, "a device"),
         (fifo.to_str().unwrap(), "a FIFO"),
         (sub.to_str().unwrap(), "a directory"),
     ] {
         for force in [false, true] {
+            if force && target == "/dev/null" {
+                continue;
+            }
             let mut args = vec!["modes", "--csv", target];
             if force {
                 args.push("--force");
@@ -189,13 +204,25 @@ fn only_regular_files_are_written() {
     use std::os::unix::fs::FileTypeExt;
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     assert!(
-        std::fs::metadata("/dev/null")
+        std::fs::metadata(device)
             .unwrap()
             .file_type()
             .is_char_device()
     );
-    let o = run(&["statespace", "--out", "/dev/null", "--force"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    if own_device {
+        let json = dir.path().join("dev.json");
+        std::fs::rename(&dev, &json).unwrap();
+        let device = json.to_str().unwrap();
+        let o = run(&["statespace", "--out", device, "--force"]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("a device"), "{}", stderr(&o));
+        assert!(
+            std::fs::metadata(device)
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+    }
     let o = run(&[
         "sweep",
         "--set",
