@@ -176,6 +176,12 @@ fn stdout_panics_are_errors() {
             eprintln!("error: standard output: {rest}");
             std::process::exit(1);
         }
+        if msg.starts_with("failed printing to stderr") {
+            // Nowhere left to say it: fail quietly.
+            flexwing::io::atomic::remove_temps();
+            flexwing::io::atomic::remove_created();
+            std::process::exit(1);
+        }
         flexwing::io::atomic::remove_temps();
         default(info);
     }));

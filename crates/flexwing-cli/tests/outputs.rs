@@ -142,6 +142,16 @@ fn a_full_standard_output_is_an_error_not_a_panic() {
     }
 }
 
+/// A full stderr is not a crash either (the message has nowhere to go: exit 1, or the run's own
+/// code when nothing needed saying).
+#[test]
+fn a_full_standard_error_is_not_a_panic() {
+    let o = shell("", &["modes", "--count", "99"], "2> /dev/full");
+    assert_eq!(o.status.code(), Some(1));
+    let o = shell("", &["modes"], "2> /dev/full");
+    assert_eq!(o.status.code(), Some(0));
+}
+
 /// A reader that goes away (`| head`) ends the run without a panic.
 #[test]
 fn a_closed_pipe_is_not_a_panic() {
