@@ -6,7 +6,8 @@ use flexwing::model::isa_density;
 use flexwing::time::{Hold, discretize};
 use flexwing::{Error, InputError, io, modal};
 
-use crate::common::{ChannelArgs, Options, check_mode_count, check_outputs, load_model};
+use crate::common::outln;
+use crate::common::{ChannelArgs, Options, check_mode_count, check_named_outputs, load_model};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum AeroArg {
@@ -80,7 +81,7 @@ pub fn density(
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     io::export::ExportFormat::from_path(&a.out)?;
-    check_outputs(&[&Some(a.out.clone())], opts)?;
+    check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
     if !(a.speed > 0.0 && a.speed.is_finite()) {
         return Err(
             InputError::new("--speed", format!("speed must be > 0 m/s, got {}", a.speed)).into(),
@@ -132,7 +133,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let unstable = poles.iter().filter(|p| p.re > 0.0).count();
     let least = flexwing::aero::ase::least_damped_pole(&poles);
     let rightmost = flexwing::aero::ase::rightmost_pole(&poles);
-    println!(
+    outln!(
         "{} at U = {} m/s, ρ = {rho:.4} kg/m³: {} states ({} modes, {} aerodynamic lags, {} flap and actuator), {} -> {}",
         model.title,
         a.speed,
@@ -145,7 +146,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         ss.states.iter().filter(|s| s.starts_with("flap")).count(),
         ss.channel_summary(),
         a.out.display()
-    );
+    )?;
     let show = |p: flexwing::faer::c64| {
         format!(
             "{:.4} {:+.4}i (ζ = {:.5}, {:.3} Hz)",
@@ -157,18 +158,18 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     };
     match (least, rightmost) {
         (Some(l), Some(r)) => {
-            println!(
+            outln!(
                 "  {unstable} unstable poles; least-damped oscillatory pole (smallest ζ = −Re λ/|λ|, Im λ > 0) {}",
                 show(l)
-            );
+            )?;
             if r != l {
-                println!(
+                outln!(
                     "  rightmost oscillatory pole (largest Re λ, slowest decay) {}",
                     show(r)
-                );
+                )?;
             }
         }
-        _ => println!("  {unstable} unstable poles"),
+        _ => outln!("  {unstable} unstable poles")?,
     }
     Ok(())
 }
@@ -233,12 +234,12 @@ fn roger_plant(
             })?;
     let ks: Vec<f64> = (0..=40).map(|i| a.k_max * i as f64 / 40.0).collect();
     let fit = flexwing::aero::rfa::fit(&aero, &ks, &a.lags)?;
-    println!(
+    outln!(
         "Roger fit over k = 0..{}: {} lags, max error {:.3e} of max |Q|",
         a.k_max,
         a.lags.len(),
         fit.max_rel_error
-    );
+    )?;
     let cs = modes.shapes().transpose() * cv * modes.shapes();
     fit.plant(modes, &cs, a.speed, rho, &forces, &outs)
 }

@@ -4,7 +4,8 @@ use flexwing::assembly::assemble;
 use flexwing::{Error, modal, plot};
 use serde_json::json;
 
-use crate::common::{Options, check_outputs, load_model, print_json};
+use crate::common::outln;
+use crate::common::{Options, check_named_outputs, load_model, try_print_json};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -88,9 +89,9 @@ impl Args {
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
-        plot::Format::from_path(p)?;
+        plot::Format::for_flag(p, "--plot")?;
     }
-    check_outputs(&[&a.csv, &a.plot], opts)?;
+    check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     let modal_opts = a.modal_options()?;
     let model = load_model(a.case.as_deref())?;
     let s = opts.timed("assembly", || assemble(&model));
@@ -149,7 +150,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 })
             })
             .collect();
-        print_json(&json!({
+        try_print_json(&json!({
             "title": model.title,
             "dof_count": avail,
             "element_count": model.elements.len(),
@@ -163,21 +164,21 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 "root_strain_fraction": d.root_strain_fraction,
             })).collect::<Vec<_>>(),
             "modes": list,
-        }));
+        }))?;
     } else {
-        println!(
+        outln!(
             "{} — {} DoFs, {} nodes, span {} m",
             model.title,
             avail,
             model.node_count(),
             model.span_m()
-        );
-        println!(
+        )?;
+        outln!(
             "{} modes by {} in {seconds:.3} s",
             modes.len(),
             modes.solver.describe()
-        );
-        println!(
+        )?;
+        outln!(
             "{:>5}  {:<5} {:<8} {:>12} {:>10} {:>8} {:>8} {:>9} {:>9}",
             "mode",
             "name",
@@ -188,9 +189,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             "torsion",
             "residual",
             "err_est"
-        );
+        )?;
         for i in 0..modes.len() {
-            println!(
+            outln!(
                 "{:>5}  {:<5} {:<8} {:>12.4} {:>10.4} {:>8.3} {:>8.3} {:>9.1e} {:>9.1e}",
                 i + 1,
                 modes.names[i],
@@ -201,7 +202,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 modes.torsion_fraction[i],
                 modes.residuals[i],
                 modes.accuracy[i].total()
-            );
+            )?;
         }
     }
     Ok(())

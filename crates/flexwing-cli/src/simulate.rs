@@ -3,7 +3,8 @@ use std::path::PathBuf;
 use flexwing::time::{self, Hold, Signal, TimeHistory, newmark};
 use flexwing::{Error, InputError, modal, plot};
 
-use crate::common::{Options, check_mode_count, check_outputs, prepare};
+use crate::common::outln;
+use crate::common::{Options, check_mode_count, check_named_outputs, prepare};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Method {
@@ -77,9 +78,9 @@ const MAX_STEPS: usize = 50_000_000;
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     if let Some(p) = &a.plot {
-        plot::Format::from_path(p)?;
+        plot::Format::for_flag(p, "--plot")?;
     }
-    check_outputs(&[&a.csv, &a.plot], opts)?;
+    check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     if !(a.dt > 0.0 && a.dt.is_finite()) {
         return Err(
             InputError::new("--dt", format!("time step must be > 0 s, got {}", a.dt)).into(),
@@ -241,7 +242,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             opts.force,
         )?;
     }
-    println!(
+    outln!(
         "{} — {} steps of {} s ({} s) by {}, {:.3} s",
         p.model.title,
         steps,
@@ -253,8 +254,8 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             Method::Newmark => "Newmark",
         },
         elapsed.as_secs_f64()
-    );
-    report_outputs(&history);
+    )?;
+    report_outputs(&history)?;
     Ok(())
 }
 
@@ -340,23 +341,24 @@ fn simulate_plant(
     if let Some(path) = &a.plot {
         plot::save(&plot::time_response(&title, &history), path, opts.force)?;
     }
-    println!(
+    outln!(
         "{title} — {steps} steps of {} s ({duration} s), {} states, {:.3} s",
         a.dt,
         ss.n_states(),
         elapsed.as_secs_f64()
-    );
-    report_outputs(&history);
+    )?;
+    report_outputs(&history)?;
     Ok(())
 }
 
 /// Peak and final value of every output, one line each.
-fn report_outputs(history: &TimeHistory) {
+fn report_outputs(history: &TimeHistory) -> Result<(), Error> {
     for (label, y) in history.outputs.iter().zip(&history.y) {
         let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        println!(
+        outln!(
             "  {label}: peak |y| = {peak:.6e}, final = {:.6e}",
             y.last().copied().unwrap_or(0.0)
-        );
+        )?;
     }
+    Ok(())
 }

@@ -4,7 +4,8 @@ use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{self, Hold};
 use flexwing::{Error, InputError, io};
 
-use crate::common::{ChannelArgs, Options, check_outputs, prepare};
+use crate::common::outln;
+use crate::common::{ChannelArgs, Options, check_named_outputs, prepare};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -28,7 +29,7 @@ pub struct Args {
 
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     io::export::ExportFormat::from_path(&a.out)?;
-    check_outputs(&[&Some(a.out.clone())], opts)?;
+    check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
     if let Some(dt) = a.discrete
         && !(dt > 0.0 && dt.is_finite())
     {
@@ -62,12 +63,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         },
     };
     io::write_state_space(&ss, &a.out, opts.force)?;
-    println!(
+    outln!(
         "{}: {} states, {} -> {}",
         p.model.title,
         ss.n_states(),
         ss.channel_summary(),
         a.out.display()
-    );
+    )?;
     Ok(())
 }
