@@ -318,7 +318,12 @@ fn flutter_sweep_columns_never_read_as_no_flutter() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&csv).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let header: Vec<&str> = text
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .unwrap()
+        .split(',')
+        .collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (speed, branch, status) = (
         col("flutter_speed_m_s"),
