@@ -244,6 +244,7 @@ pub fn solve_with(
         SolverPath::Lanczos(inverse) => sparse::pairs(s, count, opts, inverse, &mut filter)?,
     };
     let mut modes = finish(s, omega2, phi, inverse_residuals);
+    check_spectrum(&modes)?;
     let top = modes.omega_rad_s.last().copied().unwrap_or(0.0);
     modes.warnings = filter.warnings(top);
     modes.dropped = filter.dropped;
@@ -339,12 +340,74 @@ pub fn all_modes(s: &Structure) -> Result<Modes, Error> {
     s.check_dense("the complete modal basis")?;
     let n = s.len();
     let (mu, y) = reduced_flexibility_eigen(s)?;
-    // μ ascending → ω² = 1/μ descending: reverse.
-    let omega2: Vec<f64> = (0..n).rev().map(|k| 1.0 / mu[k]).collect();
-    let phi = Mat::from_fn(n, n, |i, j| y[(i, n - 1 - j)]);
+    // ω² per pair by the rule of `finish` (the inverse's 1/μ for low modes, the Rayleigh quotient
+    // with K for high ones, whose μ is round-off), then ascending in that value: ordering by μ
+    // alone would misplace the highest modes of a fine mesh.
+    let (ky, my) = (
+        s.stiffness_band().mul(y.as_ref()),
+        s.mass_band().mul(y.as_ref()),
+    );
+    let lowest = 1.0 / mu[n - 1];
+    let lmax = accuracy::lambda_max_bound(s);
+    let mut order: Vec<(f64, usize)> = (0..n)
+        .map(|k| {
+            let rq: f64 = (y.col(k).transpose() * ky.col(k)) / (y.col(k).transpose() * my.col(k));
+            (
+                if rq * rq > lowest * lmax {
+                    rq
+                } else {
+                    1.0 / mu[k]
+                },
+                k,
+            )
+        })
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let omega2: Vec<f64> = order.iter().map(|o| o.0).collect();
+    let phi = Mat::from_fn(n, n, |i, j| y[(i, order[j].1)]);
     let mut modes = finish(s, omega2, phi, vec![f64::NAN; n]);
+    check_spectrum(&modes)?;
     modes.accuracy = accuracy::estimate(s, &modes);
     Ok(modes)
+}
+
+/// Frequencies and shapes must be finite, and the frequencies ascending (to round-off): an extreme
+/// case (stiffnesses or masses near the ends of the double range) that breaks either is a failed
+/// analysis, never a mode table.
+fn check_spectrum(modes: &Modes) -> Result<(), Error> {
+    let w = &modes.omega_rad_s;
+    if let Some(i) = w.iter().position(|v| !v.is_finite()) {
+        return Err(Error::non_finite(
+            "modal analysis",
+            format!(
+                "ω of mode {} is {} (hint: check the case's stiffnesses and masses)",
+                i + 1,
+                w[i]
+            ),
+        ));
+    }
+    if let Some(i) = (1..w.len()).find(|&i| w[i] < w[i - 1] * (1.0 - 1e-9)) {
+        return Err(Error::non_finite(
+            "modal analysis",
+            format!(
+                "frequencies not ascending: ω{} = {} < ω{} = {} rad/s (round-off beyond the solver's accuracy)",
+                i + 1,
+                w[i],
+                i,
+                w[i - 1]
+            ),
+        ));
+    }
+    let phi = modes.shapes();
+    for j in 0..phi.ncols() {
+        if (0..phi.nrows()).any(|i| !phi[(i, j)].is_finite()) {
+            return Err(Error::non_finite(
+                "modal analysis",
+                format!("the shape of mode {} is not finite", j + 1),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The eigenpairs (μ ascending, φ = L⁻ᵀy) of Lᵀ F L y = μ y, M = L Lᵀ, F = K⁻¹ by statics.
