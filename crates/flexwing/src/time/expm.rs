@@ -59,8 +59,10 @@ pub const MAX_SQUARINGS: i32 = 60;
 pub enum ExpmError {
     /// An entry of A is NaN or infinite.
     NonFinite,
-    /// The norm needs more than [`MAX_SQUARINGS`] squarings, or the result overflows.
+    /// The norm needs more than [`MAX_SQUARINGS`] squarings.
     TooStiff { norm_bound: f64, squarings: f64 },
+    /// A power of A or the exponential itself overflows double precision.
+    Overflow,
 }
 
 /// Balancing: D with powers of two such that rows and columns of D⁻¹AD have comparable 1-norms.
@@ -129,10 +131,7 @@ pub fn expm(a: &Mat<f64>) -> Result<Mat<f64>, ExpmError> {
     // ‖A^8‖^{1/8} ≤ ‖A⁴‖^{1/4}, ‖A^10‖^{1/10} ≤ (‖A⁴‖‖A⁶‖)^{1/10}; never above ‖A‖₁.
     let eta = n4.powf(0.25).max((n4 * n6).powf(0.1)).min(n1);
     if !(eta.is_finite() && n1.is_finite() && n4.is_finite() && n6.is_finite()) {
-        return Err(ExpmError::TooStiff {
-            norm_bound: eta,
-            squarings: f64::INFINITY,
-        });
+        return Err(ExpmError::Overflow);
     }
     let s_real = if eta > THETA13 {
         (eta / THETA13).log2().ceil()
@@ -180,10 +179,7 @@ pub fn expm(a: &Mat<f64>) -> Result<Mat<f64>, ExpmError> {
     }
     // An exponential too large for double precision (an unstable system over a long step).
     if !(0..n).all(|j| (0..n).all(|i| r[(i, j)].is_finite())) {
-        return Err(ExpmError::TooStiff {
-            norm_bound: eta,
-            squarings: s_real,
-        });
+        return Err(ExpmError::Overflow);
     }
     // Undo the balancing: e^A = D e^{D⁻¹AD} D⁻¹.
     Ok(Mat::from_fn(n, n, |i, j| r[(i, j)] * d[i] / d[j]))

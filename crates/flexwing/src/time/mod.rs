@@ -51,22 +51,27 @@ pub(crate) fn check_sample_time(dt: f64) -> Result<(), Error> {
 
 /// The error for an exponential of a sampled system that [`expm()`] refused.
 pub(crate) fn expm_refused(e: expm::ExpmError, dt: f64) -> Error {
+    let too_long = |why: String| -> Error {
+        InputError::new(
+            "sample time",
+            format!("{dt:e} s is too long for this system: {why}"),
+        )
+        .hint("use a shorter sample time")
+        .into()
+    };
     match e {
-        expm::ExpmError::NonFinite => {
-            Error::non_finite("discretization", format!("A·dt or B·dt is not finite (dt = {dt} s)"))
-        }
+        expm::ExpmError::NonFinite => Error::non_finite(
+            "discretization",
+            format!("A·dt or B·dt is not finite (dt = {dt:e} s)"),
+        ),
         expm::ExpmError::TooStiff {
             norm_bound,
             squarings,
-        } => InputError::new(
-            "dt",
-            format!(
-                "sample time {dt} s is {norm_bound:.3e} times the Padé radius of the system's fastest mode ({squarings} squarings needed, at most {})",
-                expm::MAX_SQUARINGS
-            ),
-        )
-        .hint("use a shorter sample time")
-        .into(),
+        } => too_long(format!(
+            "‖A·dt‖ ≈ {norm_bound:.3e} (fastest mode) needs {squarings} squarings of the Padé approximant, at most {}",
+            expm::MAX_SQUARINGS
+        )),
+        expm::ExpmError::Overflow => too_long("e^(A·dt) overflows double precision".to_string()),
     }
 }
 
