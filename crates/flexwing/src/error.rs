@@ -81,6 +81,11 @@ pub enum Error {
     },
     #[error("{path}: {message}")]
     Write { path: PathBuf, message: String },
+    /// A linear system of an analysis is singular to working precision or gave a non-finite
+    /// result (an undamped resonance hit exactly, for example): the stage is named, never a
+    /// silent inf/NaN.
+    #[error("{stage}: {detail}")]
+    Singular { stage: String, detail: String },
 }
 
 impl Error {

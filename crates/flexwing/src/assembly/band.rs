@@ -9,7 +9,7 @@
 //! whole-length diagonal loops re-read x and y from memory 2·kd + 1 times).
 
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{Mat, MatRef};
+use faer::{Mat, MatRef, c64};
 
 /// A symmetric n × n matrix with half-bandwidth `kd`.
 #[derive(Debug, Clone, PartialEq)]
@@ -159,5 +159,565 @@ impl SymBand {
                 .map(|(x, y)| a * x + b * y)
                 .collect(),
         }
+    }
+}
+
+/// A general (unsymmetric or complex-symmetric) band matrix with `kl` sub- and `ku`
+/// super-diagonals, stored as LAPACK's `zgbtrf` expects: column j holds rows j − kl − ku ..= j + kl
+/// in `ld = 2·kl + ku + 1` slots, entry (i, j) at `j·ld + kl + ku + i − j`; the first `kl` slots of
+/// every column are the room the U factor grows into under row interchanges (its bandwidth becomes
+/// kl + ku).
+#[derive(Debug, Clone)]
+pub struct GeneralBand<T> {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    data: Vec<T>,
+}
+
+/// The scalar operations the band LU needs (real and complex).
+pub trait BandScalar:
+    Copy
+    + PartialEq
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::SubAssign
+    + std::ops::AddAssign
+{
+    const ZERO: Self;
+    const ONE: Self;
+    /// |re| + |im|, the pivot size LAPACK's `izamax` compares (cheaper than the modulus).
+    fn abs1(self) -> f64;
+    fn is_finite(self) -> bool;
+}
+
+impl BandScalar for f64 {
+    const ZERO: f64 = 0.0;
+    const ONE: f64 = 1.0;
+    fn abs1(self) -> f64 {
+        self.abs()
+    }
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+impl BandScalar for c64 {
+    const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
+    const ONE: c64 = c64 { re: 1.0, im: 0.0 };
+    fn abs1(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    fn is_finite(self) -> bool {
+        self.re.is_finite() && self.im.is_finite()
+    }
+}
+
+/// Why a band factorization failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BandLuError {
+    /// Pivot `column` is zero or at round-off level of its column (|u_jj| ≤ [`PIVOT_TOL`]·‖A e_j‖₁,
+    /// or the scale given to [`GeneralBand::factor_scaled`]):
+    /// the matrix is singular to working precision.
+    Singular { column: usize, relative_pivot: f64 },
+    /// A non-finite entry in the matrix or the factor.
+    NonFinite { column: usize },
+}
+
+/// Pivots this small relative to their column of the original matrix are round-off: 64·ε.
+pub const PIVOT_TOL: f64 = 64.0 * f64::EPSILON;
+
+impl<T: BandScalar> GeneralBand<T> {
+    pub fn zeros(n: usize, kl: usize, ku: usize) -> GeneralBand<T> {
+        let (kl, ku) = (kl.min(n.saturating_sub(1)), ku.min(n.saturating_sub(1)));
+        GeneralBand {
+            n,
+            kl,
+            ku,
+            data: vec![T::ZERO; (2 * kl + ku + 1) * n],
+        }
+    }
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    fn ld(&self) -> usize {
+        2 * self.kl + self.ku + 1
+    }
+    /// Index of (i, j) for |i − j| within the original band (or the grown U band above it).
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> usize {
+        j * self.ld() + self.kl + self.ku + i - j
+    }
+    /// A[i, j] of the original band (0 outside).
+    pub fn get(&self, i: usize, j: usize) -> T {
+        if i > j + self.kl || j > i + self.ku {
+            T::ZERO
+        } else {
+            self.data[self.at(i, j)]
+        }
+    }
+    /// Sets A[i, j]; panics outside the band.
+    pub fn set(&mut self, i: usize, j: usize, v: T) {
+        assert!(
+            i <= j + self.kl && j <= i + self.ku,
+            "({i}, {j}) outside the band"
+        );
+        let k = self.at(i, j);
+        self.data[k] = v;
+    }
+    /// Refills the matrix with the symmetric band `f(d, j) = A[j+d, j] = A[j, j+d]`,
+    /// d = 0..=kd (kl = ku = kd), clearing the fill-in rows, so one allocation serves many
+    /// factorizations (a frequency sweep).
+    pub fn fill_symmetric(&mut self, f: impl Fn(usize, usize) -> T) {
+        assert_eq!(self.kl, self.ku, "a symmetric fill needs kl = ku");
+        let (n, kd, ld) = (self.n, self.kl, self.ld());
+        let kv = 2 * kd;
+        for j in 0..n {
+            let col = &mut self.data[j * ld..(j + 1) * ld];
+            col[..kd].fill(T::ZERO);
+            // Rows j−kd..=j+kd at slots kv + i − j.
+            for d in 0..=kd {
+                let (lo, hi) = (j + d < n, d <= j);
+                if lo {
+                    col[kv + d] = f(d, j);
+                } else {
+                    col[kv + d] = T::ZERO;
+                }
+                if d > 0 {
+                    col[kv - d] = if hi { f(d, j - d) } else { T::ZERO };
+                }
+            }
+        }
+    }
+    /// y = A x (the original band; not valid after [`GeneralBand::factor`]).
+    pub fn mul_vec(&self, x: &[T], y: &mut [T]) {
+        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
+        y.fill(T::ZERO);
+        for j in 0..n {
+            let xj = x[j];
+            let i0 = j.saturating_sub(ku);
+            let i1 = (j + kl).min(n - 1);
+            let base = j * ld + kl + ku - j;
+            for i in i0..=i1 {
+                y[i] += self.data[base + i] * xj;
+            }
+        }
+    }
+    /// Σᵢ |A[i, j]| (abs1) for every column j.
+    fn col_norms(&self) -> Vec<f64> {
+        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
+        (0..n)
+            .map(|j| {
+                let base = j * ld + kl + ku - j;
+                (j.saturating_sub(ku)..=(j + kl).min(n - 1))
+                    .map(|i| self.data[base + i].abs1())
+                    .sum()
+            })
+            .collect()
+    }
+    /// LU with partial pivoting in place (LAPACK `zgbtf2`): P A = L U, L unit lower with `kl`
+    /// subdiagonals (kept below the diagonal of each column), U upper with `kl + ku`
+    /// superdiagonals. O(n·kl·(kl + ku)) operations.
+    pub fn factor(self) -> Result<BandLu<T>, BandLuError> {
+        let norms = self.col_norms();
+        self.factor_scaled(&norms)
+    }
+    /// [`GeneralBand::factor`] with the round-off scale of each column given: pivot j is
+    /// singular when |u_jj| ≤ [`PIVOT_TOL`]·`scale[j]`. For Z = K − ω²M the scale is the column sum
+    /// of |K| + ω²|M| (the size of the terms that cancel at a resonance), not of |Z|: a decoupled
+    /// DoF at its resonance has a column of pure round-off.
+    pub fn factor_scaled(mut self, scale: &[f64]) -> Result<BandLu<T>, BandLuError> {
+        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
+        assert_eq!(scale.len(), n, "one scale per column");
+        let norms = scale;
+        let mut ipiv = vec![0usize; n];
+        // The fill-in rows above the original band start at zero (zeros() guarantees it; callers
+        // only set entries inside the band).
+        let kv = ku + kl;
+        let mut ju = 0usize; // last column touched by the U of the rows so far
+        let mut min_rel = f64::INFINITY;
+        for j in 0..n {
+            let km = kl.min(n - 1 - j);
+            // Pivot search in column j, rows j..=j+km: slots kv..=kv+km of the column.
+            let col = j * ld;
+            let mut p = 0;
+            let mut best = self.data[col + kv].abs1();
+            for i in 1..=km {
+                let v = self.data[col + kv + i].abs1();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if !best.is_finite() {
+                return Err(BandLuError::NonFinite { column: j });
+            }
+            ipiv[j] = j + p;
+            let rel = if norms[j] > 0.0 { best / norms[j] } else { 0.0 };
+            if !(rel > PIVOT_TOL) {
+                return Err(BandLuError::Singular {
+                    column: j,
+                    relative_pivot: rel,
+                });
+            }
+            min_rel = min_rel.min(rel);
+            ju = ju.max((j + ku + p).min(n - 1));
+            // Swap rows j and j + p over columns j..=ju. Row r of column c is slot c·ld + kv + r − c.
+            if p != 0 {
+                for c in j..=ju {
+                    let a = c * ld + kv + j - c;
+                    self.data.swap(a, a + p);
+                }
+            }
+            let inv = T::ONE / self.data[col + kv];
+            for i in 1..=km {
+                let v = self.data[col + kv + i] * inv;
+                self.data[col + kv + i] = v;
+            }
+            // Rank-1 update of the active block rows j+1..=j+km, columns j+1..=ju.
+            if km > 0 {
+                let (head, tail) = self.data.split_at_mut((j + 1) * ld);
+                let l = &head[col + kv + 1..col + kv + 1 + km];
+                for c in j + 1..=ju {
+                    let cb = (c - j - 1) * ld + kv + j - c; // slot of row j in column c
+                    let u = tail[cb];
+                    if u != T::ZERO {
+                        let dst = &mut tail[cb + 1..cb + 1 + km];
+                        for (d, &li) in dst.iter_mut().zip(l) {
+                            *d -= li * u;
+                        }
+                    }
+                }
+            }
+        }
+        let _ = ld;
+        Ok(BandLu {
+            a: self,
+            ipiv,
+            min_relative_pivot: min_rel,
+        })
+    }
+}
+
+/// P A = L U of a [`GeneralBand`].
+#[derive(Debug, Clone)]
+pub struct BandLu<T> {
+    a: GeneralBand<T>,
+    ipiv: Vec<usize>,
+    /// min over j of |u_jj| / ‖A e_j‖₁: how close the factorization came to a round-off pivot.
+    pub min_relative_pivot: f64,
+}
+
+impl<T: BandScalar> BandLu<T> {
+    pub fn n(&self) -> usize {
+        self.a.n
+    }
+    /// The storage back, for the next [`GeneralBand::fill_symmetric`].
+    pub fn into_storage(self) -> GeneralBand<T> {
+        self.a
+    }
+    /// Solves A x = b in place (LAPACK `zgbtrs`, no transpose).
+    pub fn solve_in_place(&self, b: &mut [T]) {
+        let a = &self.a;
+        let (n, kl, ku) = (a.n, a.kl, a.ku);
+        let ld = a.ld();
+        let kv = kl + ku;
+        assert_eq!(b.len(), n, "right-hand side length");
+        // L: apply the interchanges and eliminations column by column.
+        for j in 0..n {
+            let km = kl.min(n - 1 - j);
+            let p = self.ipiv[j];
+            if p != j {
+                b.swap(j, p);
+            }
+            let bj = b[j];
+            if bj != T::ZERO {
+                let col = j * ld + kv;
+                for i in 1..=km {
+                    let l = a.data[col + i];
+                    b[j + i] -= l * bj;
+                }
+            }
+        }
+        // U: back substitution by columns (bandwidth kl + ku above the diagonal).
+        for j in (0..n).rev() {
+            let col = j * ld + kv;
+            let xj = b[j] / a.data[col];
+            b[j] = xj;
+            if xj != T::ZERO {
+                let i0 = j.saturating_sub(kv);
+                for i in i0..j {
+                    b[i] -= a.data[col + i - j] * xj;
+                }
+            }
+        }
+    }
+}
+
+/// L Lᵀ of a symmetric positive definite [`SymBand`] (LAPACK `dpbtrf`, lower), for the real
+/// systems of the time integrators.
+#[derive(Debug, Clone)]
+pub struct BandCholesky {
+    n: usize,
+    kd: usize,
+    /// L by columns: `l[j·(kd + 1) + d] = L[j + d, j]`.
+    l: Vec<f64>,
+}
+
+impl SymBand {
+    /// The Cholesky factor, or `None` when a pivot is not positive (not positive definite).
+    pub fn cholesky(&self) -> Option<BandCholesky> {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        let mut l = vec![0.0; n * w];
+        for d in 0..=kd {
+            for (j, &v) in self.diag(d).iter().enumerate() {
+                l[j * w + d] = v;
+            }
+        }
+        for j in 0..n {
+            let djj = l[j * w];
+            if !(djj > 0.0) || !djj.is_finite() {
+                return None;
+            }
+            let s = djj.sqrt();
+            l[j * w] = s;
+            let km = kd.min(n - 1 - j);
+            for d in 1..=km {
+                l[j * w + d] /= s;
+            }
+            // Update the trailing columns j+1..=j+km: A[j+r, j+c] −= L[j+r, j] L[j+c, j], r ≥ c.
+            for c in 1..=km {
+                let lc = l[j * w + c];
+                for r in c..=km {
+                    let v = l[j * w + r] * lc;
+                    l[(j + c) * w + (r - c)] -= v;
+                }
+            }
+        }
+        Some(BandCholesky { n, kd, l })
+    }
+}
+
+impl BandCholesky {
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// Solves A x = b in place.
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        assert_eq!(b.len(), n, "right-hand side length");
+        for j in 0..n {
+            let x = b[j] / self.l[j * w];
+            b[j] = x;
+            let km = kd.min(n - 1 - j);
+            for d in 1..=km {
+                b[j + d] -= self.l[j * w + d] * x;
+            }
+        }
+        for j in (0..n).rev() {
+            let km = kd.min(n - 1 - j);
+            let mut s = b[j];
+            for d in 1..=km {
+                s -= self.l[j * w + d] * b[j + d];
+            }
+            b[j] = s / self.l[j * w];
+        }
+    }
+}
+
+impl SymBand {
+    /// A dense symmetric matrix as a band of half-bandwidth `kd`, or `None` when an entry lies
+    /// outside the band or the matrix is not exactly symmetric. O(n²) reads, no products.
+    pub fn from_dense(c: MatRef<'_, f64>, kd: usize) -> Option<SymBand> {
+        let n = c.nrows();
+        if c.ncols() != n {
+            return None;
+        }
+        let mut b = SymBand::zeros(n, kd);
+        for j in 0..n {
+            for i in 0..n {
+                let v = c[(i, j)];
+                if i.abs_diff(j) > b.kd {
+                    if v != 0.0 {
+                        return None;
+                    }
+                } else if i >= j {
+                    if v != c[(j, i)] {
+                        return None;
+                    }
+                    b.add(i, j, v);
+                }
+            }
+        }
+        Some(b)
+    }
+    /// y = A x for one vector.
+    pub fn mul_slice(&self, x: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        assert_eq!((x.len(), y.len()), (n, n), "vector lengths");
+        for ((o, a), x) in y.iter_mut().zip(self.diag(0)).zip(x) {
+            *o = a * x;
+        }
+        for d in 1..=self.kd {
+            let a = self.diag(d);
+            for ((o, a), x) in y[d..].iter_mut().zip(a).zip(&x[..n - d]) {
+                *o += a * x;
+            }
+            for ((o, a), x) in y[..n - d].iter_mut().zip(a).zip(&x[d..]) {
+                *o += a * x;
+            }
+        }
+    }
+    /// The raw lower band, `data[d·n + j] = A[j+d, j]`.
+    pub fn lower_diagonals(&self) -> &[f64] {
+        &self.data
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::linalg::solvers::Solve;
+
+    fn rand(rng: &mut fastrand::Rng) -> f64 {
+        rng.f64() * 2.0 - 1.0
+    }
+
+    /// The band LU against faer's dense partial-pivoting LU on random complex band matrices
+    /// (kl = ku = kd, complex symmetric like Z(ω), and weak diagonals so that rows are
+    /// interchanged): the solutions agree to 1e-12 relative. Both are backward stable; these
+    /// matrices have cond ~1e2–1e4, so ε·cond ≪ 1e-12.
+    #[test]
+    fn band_lu_matches_dense_lu_on_random_band_matrices() {
+        let mut rng = fastrand::Rng::with_seed(11);
+        for &(n, kd) in &[(1, 0), (2, 1), (7, 5), (40, 5), (200, 5), (31, 3), (50, 0)] {
+            for weak_diag in [false, true] {
+                let mut a = GeneralBand::<c64>::zeros(n, kd, kd);
+                let kd = kd.min(n.saturating_sub(1));
+                let mut dense = Mat::<c64>::zeros(n, n);
+                let vals: Vec<Vec<c64>> = (0..=kd)
+                    .map(|d| {
+                        (0..n)
+                            .map(|_| {
+                                let scale = if d == 0 && weak_diag { 1e-3 } else { 1.0 };
+                                c64::new(rand(&mut rng) * scale, rand(&mut rng) * scale)
+                                    + if d == 0 && !weak_diag {
+                                        c64::new(3.0, 0.0)
+                                    } else {
+                                        c64::new(0.0, 0.0)
+                                    }
+                            })
+                            .collect()
+                    })
+                    .collect();
+                a.fill_symmetric(|d, j| vals[d][j]);
+                for d in 0..=kd {
+                    for j in 0..n - d {
+                        dense[(j + d, j)] = vals[d][j];
+                        dense[(j, j + d)] = vals[d][j];
+                    }
+                }
+                let b: Vec<c64> = (0..n)
+                    .map(|_| c64::new(rand(&mut rng), rand(&mut rng)))
+                    .collect();
+                let mut y = vec![c64::new(0.0, 0.0); n];
+                a.mul_vec(&b, &mut y);
+                let ydense = &dense * Mat::from_fn(n, 1, |i, _| b[i]);
+                for i in 0..n {
+                    assert!((y[i] - ydense[(i, 0)]).norm() < 1e-13, "product");
+                }
+                let lu = a.factor().expect("random band matrices are regular");
+                let mut x = b.clone();
+                lu.solve_in_place(&mut x);
+                let xd = dense
+                    .partial_piv_lu()
+                    .solve(Mat::from_fn(n, 1, |i, _| b[i]));
+                let scale = (0..n).map(|i| xd[(i, 0)].norm()).fold(0.0, f64::max);
+                for i in 0..n {
+                    assert!(
+                        (x[i] - xd[(i, 0)]).norm() <= 1e-12 * scale,
+                        "n {n} kd {kd} weak {weak_diag}: {} vs {}",
+                        x[i],
+                        xd[(i, 0)]
+                    );
+                }
+            }
+        }
+    }
+
+    /// A singular band matrix (a zero column) is refused, naming the column, and so is a NaN.
+    #[test]
+    fn band_lu_refuses_singular_and_non_finite() {
+        let mut a = GeneralBand::<c64>::zeros(6, 2, 2);
+        a.fill_symmetric(|d, j| {
+            if j == 3 || j + d == 3 {
+                c64::new(0.0, 0.0)
+            } else {
+                c64::new(if d == 0 { 4.0 } else { 1.0 }, 0.5)
+            }
+        });
+        assert!(matches!(
+            a.factor(),
+            Err(BandLuError::Singular { column: 3, .. })
+        ));
+        let mut a = GeneralBand::<f64>::zeros(4, 1, 1);
+        a.fill_symmetric(|d, j| if d == 0 && j == 2 { f64::NAN } else { 2.0 });
+        assert!(matches!(a.factor(), Err(BandLuError::NonFinite { .. })));
+        // Exactly singular 2 × 2 [[1, 1], [1, 1]]: the second pivot is 0.
+        let mut a = GeneralBand::<f64>::zeros(2, 1, 1);
+        a.fill_symmetric(|_, _| 1.0);
+        assert!(matches!(
+            a.factor(),
+            Err(BandLuError::Singular { column: 1, .. })
+        ));
+    }
+
+    /// The band Cholesky against faer's dense Cholesky on random SPD band matrices, and the
+    /// single-vector product against the dense one.
+    #[test]
+    fn band_cholesky_matches_dense() {
+        let mut rng = fastrand::Rng::with_seed(5);
+        for &(n, kd) in &[(1, 0), (3, 2), (60, 5), (301, 5)] {
+            let mut a = SymBand::zeros(n, kd);
+            let kd = a.kd();
+            for j in 0..n {
+                a.add(j, j, 2.0 * kd as f64 + 1.0 + rng.f64());
+                for d in 1..=kd {
+                    if j + d < n {
+                        a.add(j + d, j, rand(&mut rng));
+                    }
+                }
+            }
+            let dense = a.to_dense();
+            let b: Vec<f64> = (0..n).map(|_| rand(&mut rng)).collect();
+            let mut y = vec![0.0; n];
+            a.mul_slice(&b, &mut y);
+            let yd = &dense * Mat::from_fn(n, 1, |i, _| b[i]);
+            let mut x = b.clone();
+            a.cholesky().expect("SPD").solve_in_place(&mut x);
+            let xd = dense
+                .llt(faer::Side::Lower)
+                .unwrap()
+                .solve(Mat::from_fn(n, 1, |i, _| b[i]));
+            for i in 0..n {
+                assert!((y[i] - yd[(i, 0)]).abs() < 1e-13);
+                assert!(
+                    (x[i] - xd[(i, 0)]).abs() < 1e-13,
+                    "{} vs {}",
+                    x[i],
+                    xd[(i, 0)]
+                );
+            }
+            assert_eq!(SymBand::from_dense(dense.as_ref(), kd), Some(a.clone()));
+        }
+        let mut not_pd = SymBand::zeros(2, 1);
+        not_pd.add(0, 0, 1.0);
+        not_pd.add(1, 0, 2.0);
+        not_pd.add(1, 1, 1.0);
+        assert!(not_pd.cholesky().is_none());
     }
 }

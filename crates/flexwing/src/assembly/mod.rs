@@ -10,7 +10,7 @@ pub mod flexibility;
 
 pub use band::SymBand;
 pub use channels::{InputChannel, OutputChannel, Quantity};
-pub use damping::{DampingMatrix, damping_matrix};
+pub use damping::{DampingMatrix, DampingOperator, ViscousParts, damping_matrix, damping_operator};
 pub use flexibility::Flexibility;
 
 use std::sync::OnceLock;

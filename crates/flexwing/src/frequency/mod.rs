@@ -8,7 +8,12 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, c64};
 
-use crate::assembly::{DampingMatrix, InputChannel, OutputChannel, Quantity, Structure};
+use crate::assembly::band::{BandLuError, GeneralBand};
+use crate::assembly::damping::LowRank;
+use crate::assembly::{
+    DampingMatrix, DampingOperator, InputChannel, OutputChannel, Quantity, Structure, SymBand,
+    ViscousParts,
+};
 use crate::error::{Error, InputError};
 use crate::statespace::StateSpace;
 
@@ -83,8 +88,449 @@ pub fn parse_grid(text: &str, flag: &str) -> Result<Vec<f64>, InputError> {
         .collect())
 }
 
-/// Direct frequency response of the structure.
+/// Direct frequency response of the structure, by the band solver ([`response_with`]).
+///
+/// A dense viscous C is taken apart again: when it lies within the band of M and K (none,
+/// Rayleigh) the band solver runs on it; otherwise (modal damping given as a dense matrix) the dense
+/// solver does. [`response_with`] and a [`DampingOperator`] keep modal damping low-rank instead.
 pub fn response(
+    s: &Structure,
+    damping: &DampingMatrix,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+    omega: &[f64],
+) -> Result<Frf, Error> {
+    let op = match damping {
+        DampingMatrix::Hysteretic { g } => DampingOperator::Hysteretic { g: *g },
+        DampingMatrix::Viscous(c) => match SymBand::from_dense(c.as_ref(), s.mass_band().kd()) {
+            Some(band) => DampingOperator::Viscous(ViscousParts {
+                band,
+                low_rank: None,
+            }),
+            None => return response_dense(s, damping, inputs, outputs, omega),
+        },
+    };
+    response_with(s, &op, inputs, outputs, omega, None)
+}
+
+/// Largest rank of a modal damping term the band solver takes as a Woodbury update, relative to
+/// N: above N/4 the r band solves and the r × r capacitance system per frequency cost more than a
+/// dense LU, and [`response_with`] runs the dense solver.
+pub const WOODBURY_MAX_RANK_FRACTION: f64 = 0.25;
+
+/// Normwise backward error ‖b − Z x‖∞ / (‖Z‖∞‖x‖∞ + ‖b‖∞) a band solve must reach (after at most
+/// two steps of iterative refinement). A backward-stable LU gives ~n·ε·growth ≈ 1e-13 at 3000
+/// equations; 1e-10 leaves room for growth and still catches a broken factorization.
+pub const MAX_BACKWARD_ERROR: f64 = 1e-10;
+
+/// Direct frequency response by a band LU of Z(ω) = (1 + ig)K − ω²M + iωC at every frequency,
+/// O(N·b²) with b = 5, frequencies split over the rayon threads.
+///
+/// - none, Rayleigh and structural damping: Z is a complex symmetric band matrix (not Hermitian,
+///   so no Cholesky): LU with partial pivoting in LAPACK `zgbtrf` storage ([`GeneralBand`]);
+/// - modal damping C = U diag(d) Uᵀ, U = MΦ over the r damped modes: the band part
+///   Z_b = K − ω²M is factored and the rank-r term added by the Sherman–Morrison–Woodbury
+///   identity, Z⁻¹ = Z_b⁻¹ − Z_b⁻¹U (D⁻¹/(iω) + UᵀZ_b⁻¹U)⁻¹ UᵀZ_b⁻¹, then iterative refinement
+///   on the true Z; when r > N/4, the dense solver.
+///
+/// Every solve is checked: a pivot at round-off level of its column (an undamped resonance hit
+/// to working precision) is an [`Error::Singular`] naming the frequency, as is a backward error
+/// above [`MAX_BACKWARD_ERROR`] or a non-finite result. When only Z_b is singular (an undamped
+/// frequency of K − ω²M under modal damping), that one frequency falls back to the dense LU of Z
+/// (N ≤ 3000). `progress` is called with the number of frequencies finished since the last call.
+pub fn response_with(
+    s: &Structure,
+    damping: &DampingOperator,
+    inputs: &[InputChannel],
+    outputs: &[OutputChannel],
+    omega: &[f64],
+    progress: Option<&(dyn Fn(usize) + Sync)>,
+) -> Result<Frf, Error> {
+    use rayon::prelude::*;
+    let n = s.len();
+    let (parts, g) = match damping {
+        DampingOperator::Viscous(c) => (Some(c), 0.0),
+        DampingOperator::Hysteretic { g } => (None, *g),
+    };
+    if let Some(lr) = parts.and_then(|p| p.low_rank.as_ref()) {
+        if lr.rank() as f64 > WOODBURY_MAX_RANK_FRACTION * n as f64 {
+            s.check_dense("a direct frequency response with modal damping on most modes")?;
+            let dense = response_dense(s, &damping.to_dense(), inputs, outputs, omega)?;
+            if let Some(p) = progress {
+                p(omega.len());
+            }
+            return Ok(dense);
+        }
+    }
+    let solver = BandSolver::new(s, parts, g);
+    // Chunks of frequencies per task: one band allocation per chunk, progress per chunk.
+    const CHUNK: usize = 16;
+    let results: Vec<Result<Vec<Vec<c64>>, Error>> = omega
+        .par_chunks(CHUNK)
+        .map(|ws| {
+            let mut work = solver.workspace();
+            let mut out = Vec::with_capacity(ws.len());
+            for &w in ws {
+                let x = solver.solve(&mut work, w, inputs, outputs, s)?;
+                out.push(x);
+            }
+            if let Some(p) = progress {
+                p(ws.len());
+            }
+            Ok(out)
+        })
+        .collect();
+    let mut h = vec![vec![Vec::with_capacity(omega.len()); inputs.len()]; outputs.len()];
+    let mut k = 0;
+    for chunk in results {
+        for vals in chunk? {
+            let w = omega[k];
+            for (r, o) in outputs.iter().enumerate() {
+                let factor = match o.quantity {
+                    Quantity::Disp => c64::new(1.0, 0.0),
+                    Quantity::Vel => c64::new(0.0, w),
+                    Quantity::Acc => c64::new(-w * w, 0.0),
+                };
+                for j in 0..inputs.len() {
+                    let v = factor * vals[r * inputs.len() + j];
+                    if !(v.re.is_finite() && v.im.is_finite()) {
+                        return Err(Error::Singular {
+                            stage: format!("direct frequency response at ω = {w} rad/s"),
+                            detail: format!(
+                                "non-finite response {} -> {}",
+                                inputs[j].label, o.label
+                            ),
+                        });
+                    }
+                    h[r][j].push(v);
+                }
+            }
+            k += 1;
+        }
+    }
+    Ok(Frf {
+        omega_rad_s: omega.to_vec(),
+        inputs: inputs.iter().map(|i| i.label.clone()).collect(),
+        outputs: outputs.iter().map(|o| o.label.clone()).collect(),
+        h,
+    })
+}
+
+/// The per-frequency band solve of [`response_with`].
+struct BandSolver<'a> {
+    n: usize,
+    kd: usize,
+    k: &'a SymBand,
+    m: &'a SymBand,
+    c: Option<&'a SymBand>,
+    low_rank: Option<&'a LowRank>,
+    g: f64,
+    /// ‖·‖∞ of K, M, C_b and of U diag(d) Uᵀ (bounded by Σ |d_r| ‖u_r‖∞ ‖u_r‖₁).
+    norms: [f64; 4],
+    /// Column sums of |K|, |M|, |C_b| (the round-off scale of each column of Z).
+    col_abs: [Vec<f64>; 3],
+}
+
+struct Workspace {
+    band: Option<GeneralBand<c64>>,
+    x: Vec<c64>,
+    r: Vec<c64>,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    t1: Vec<f64>,
+    t2: Vec<f64>,
+}
+
+impl<'a> BandSolver<'a> {
+    fn new(s: &'a Structure, parts: Option<&'a ViscousParts>, g: f64) -> BandSolver<'a> {
+        let (k, m) = (s.stiffness_band(), s.mass_band());
+        let c = parts
+            .map(|p| &p.band)
+            .filter(|b| b.lower_diagonals().iter().any(|&v| v != 0.0));
+        let low_rank = parts
+            .and_then(|p| p.low_rank.as_ref())
+            .filter(|l| l.rank() > 0);
+        let inf = |b: &SymBand| b.abs_row_sums().into_iter().fold(0.0, f64::max);
+        let lr_norm = low_rank.map_or(0.0, |l| {
+            (0..l.rank())
+                .map(|r| {
+                    let col = l.u.col(r);
+                    let (mx, s1) = col
+                        .iter()
+                        .fold((0.0f64, 0.0), |(mx, s1), v| (mx.max(v.abs()), s1 + v.abs()));
+                    l.d[r].abs() * mx * s1
+                })
+                .sum()
+        });
+        BandSolver {
+            n: s.len(),
+            kd: k.kd().max(m.kd()),
+            k,
+            m,
+            c,
+            low_rank,
+            g,
+            norms: [inf(k), inf(m), c.map_or(0.0, inf), lr_norm],
+            col_abs: [
+                k.abs_row_sums(),
+                m.abs_row_sums(),
+                c.map_or_else(|| vec![0.0; s.len()], |c| c.abs_row_sums()),
+            ],
+        }
+    }
+    fn workspace(&self) -> Workspace {
+        let n = self.n;
+        Workspace {
+            band: Some(GeneralBand::zeros(n, self.kd, self.kd)),
+            x: vec![c64::new(0.0, 0.0); n],
+            r: vec![c64::new(0.0, 0.0); n],
+            re: vec![0.0; n],
+            im: vec![0.0; n],
+            t1: vec![0.0; n],
+            t2: vec![0.0; n],
+        }
+    }
+    /// r = b − Z x, with Z applied from its parts (K, M, C_b band; U D Uᵀ).
+    fn residual(&self, w: &mut Workspace, omega: f64, b: &[c64]) {
+        let n = self.n;
+        for i in 0..n {
+            w.re[i] = w.x[i].re;
+            w.im[i] = w.x[i].im;
+        }
+        for i in 0..n {
+            w.r[i] = b[i];
+        }
+        // (1 + ig) K x
+        self.k.mul_slice(&w.re, &mut w.t1);
+        self.k.mul_slice(&w.im, &mut w.t2);
+        for i in 0..n {
+            w.r[i] -= c64::new(1.0, self.g) * c64::new(w.t1[i], w.t2[i]);
+        }
+        // − ω² M x
+        self.m.mul_slice(&w.re, &mut w.t1);
+        self.m.mul_slice(&w.im, &mut w.t2);
+        for i in 0..n {
+            w.r[i] += c64::new(omega * omega * w.t1[i], omega * omega * w.t2[i]);
+        }
+        // + iω C x
+        if let Some(c) = self.c {
+            c.mul_slice(&w.re, &mut w.t1);
+            c.mul_slice(&w.im, &mut w.t2);
+            for i in 0..n {
+                w.r[i] -= c64::new(0.0, omega) * c64::new(w.t1[i], w.t2[i]);
+            }
+        }
+        if let Some(lr) = self.low_rank {
+            for (q, &d) in lr.d.iter().enumerate() {
+                let col = lr.u.col(q);
+                let mut t = c64::new(0.0, 0.0);
+                for i in 0..n {
+                    t += w.x[i] * col[i];
+                }
+                let t = c64::new(0.0, omega * d) * t;
+                for i in 0..n {
+                    w.r[i] -= t * col[i];
+                }
+            }
+        }
+    }
+    fn norm_z(&self, omega: f64) -> f64 {
+        let [k, m, c, lr] = self.norms;
+        (1.0 + self.g.abs()) * k + omega * omega * m + omega.abs() * (c + lr)
+    }
+    /// X[:, j] at the output equations, one value per (output, input), output-major.
+    fn solve(
+        &self,
+        w: &mut Workspace,
+        omega: f64,
+        inputs: &[InputChannel],
+        outputs: &[OutputChannel],
+        s: &Structure,
+    ) -> Result<Vec<c64>, Error> {
+        let stage = || format!("direct frequency response at ω = {omega} rad/s");
+        let (k, m, g) = (self.k, self.m, self.g);
+        let kd = self.kd;
+        let c = self.c;
+        let mut band = w
+            .band
+            .take()
+            .unwrap_or_else(|| GeneralBand::zeros(self.n, kd, kd));
+        band.fill_symmetric(|d, j| {
+            let (kv, mv) = (k.get(j + d, j), m.get(j + d, j));
+            let cv = c.map_or(0.0, |c| c.get(j + d, j));
+            c64::new(kv - omega * omega * mv, g * kv + omega * cv)
+        });
+        let low_rank = self.low_rank.filter(|_| omega != 0.0);
+        let [ka, ma, ca] = &self.col_abs;
+        let scale: Vec<f64> = (0..self.n)
+            .map(|j| (1.0 + g.abs()) * ka[j] + omega * omega * ma[j] + omega.abs() * ca[j])
+            .collect();
+        let lu = match band.factor_scaled(&scale) {
+            Ok(lu) => lu,
+            Err(BandLuError::Singular {
+                column,
+                relative_pivot,
+            }) => {
+                if low_rank.is_some() && self.n <= crate::assembly::DENSE_MAX_DOFS.min(3000) {
+                    // Only K − ω²M is singular; Z itself is damped: dense LU at this frequency.
+                    return self.solve_dense(omega, inputs, outputs, s);
+                }
+                return Err(Error::Singular {
+                    stage: stage(),
+                    detail: format!(
+                        "the dynamic stiffness (1 + ig)K − ω²M + iωC is singular to working precision (pivot {relative_pivot:.1e} of its column at equation {}): an undamped resonance; add damping or move the frequency grid",
+                        s.dofs.label(column)
+                    ),
+                });
+            }
+            Err(BandLuError::NonFinite { column }) => {
+                return Err(Error::Singular {
+                    stage: stage(),
+                    detail: format!(
+                        "non-finite entry in the dynamic stiffness at equation {}",
+                        s.dofs.label(column)
+                    ),
+                });
+            }
+        };
+        // Woodbury: Y = Z_b⁻¹ U and the capacitance S = D⁻¹/(iω) + Uᵀ Y, once per frequency.
+        let wood = match low_rank {
+            None => None,
+            Some(lr) => {
+                let r = lr.rank();
+                let mut y = vec![c64::new(0.0, 0.0); self.n * r];
+                for q in 0..r {
+                    let yq = &mut y[q * self.n..(q + 1) * self.n];
+                    for (i, v) in yq.iter_mut().enumerate() {
+                        *v = c64::new(lr.u[(i, q)], 0.0);
+                    }
+                    lu.solve_in_place(yq);
+                }
+                let cap = Mat::from_fn(r, r, |a, b| {
+                    let mut v = if a == b {
+                        c64::new(0.0, -1.0 / (omega * lr.d[a]))
+                    } else {
+                        c64::new(0.0, 0.0)
+                    };
+                    let ua = lr.u.col(a);
+                    let yb = &y[b * self.n..(b + 1) * self.n];
+                    for i in 0..self.n {
+                        v += yb[i] * ua[i];
+                    }
+                    v
+                });
+                Some((y, cap.partial_piv_lu(), lr))
+            }
+        };
+        let apply = |x: &mut [c64]| {
+            lu.solve_in_place(x);
+            if let Some((y, cap, lr)) = &wood {
+                let r = lr.rank();
+                let t = Mat::from_fn(r, 1, |q, _| {
+                    let uq = lr.u.col(q);
+                    let mut v = c64::new(0.0, 0.0);
+                    for i in 0..x.len() {
+                        v += x[i] * uq[i];
+                    }
+                    v
+                });
+                let sv = cap.solve(&t);
+                for q in 0..r {
+                    let yq = &y[q * x.len()..(q + 1) * x.len()];
+                    let s = sv[(q, 0)];
+                    for (xi, yi) in x.iter_mut().zip(yq) {
+                        *xi -= *yi * s;
+                    }
+                }
+            }
+        };
+        let nz = self.norm_z(omega);
+        let mut vals = vec![c64::new(0.0, 0.0); outputs.len() * inputs.len()];
+        let mut b = vec![c64::new(0.0, 0.0); self.n];
+        for (j, inp) in inputs.iter().enumerate() {
+            b.fill(c64::new(0.0, 0.0));
+            b[inp.eq] = c64::new(1.0, 0.0);
+            w.x.copy_from_slice(&b);
+            apply(&mut w.x);
+            let mut berr = f64::INFINITY;
+            for step in 0..3 {
+                self.residual(w, omega, &b);
+                let rn =
+                    w.r.iter()
+                        .fold(0.0f64, |a, v| a.max(v.re.abs().max(v.im.abs())));
+                let xn =
+                    w.x.iter()
+                        .fold(0.0f64, |a, v| a.max(v.re.abs().max(v.im.abs())));
+                berr = rn / (nz * xn + 1.0);
+                if !berr.is_finite() {
+                    break;
+                }
+                // Plain band LU: one check. Woodbury: refine until the backward error is at
+                // round-off (≤ 1e-15) or two corrections were made.
+                if berr <= MAX_BACKWARD_ERROR && (wood.is_none() || berr <= 1e-15 || step == 2) {
+                    break;
+                }
+                if step == 2 {
+                    break;
+                }
+                let mut d = w.r.clone();
+                apply(&mut d);
+                for (xi, di) in w.x.iter_mut().zip(&d) {
+                    *xi += *di;
+                }
+            }
+            if !(berr <= MAX_BACKWARD_ERROR) {
+                return Err(Error::Singular {
+                    stage: stage(),
+                    detail: format!(
+                        "band solve backward error {berr:.1e} > {MAX_BACKWARD_ERROR:.0e} ({} -> outputs)",
+                        inp.label
+                    ),
+                });
+            }
+            for (r, o) in outputs.iter().enumerate() {
+                vals[r * inputs.len() + j] = w.x[o.eq];
+            }
+        }
+        w.band = Some(lu.into_storage());
+        Ok(vals)
+    }
+    /// One frequency by the dense LU of Z (the Woodbury fallback).
+    fn solve_dense(
+        &self,
+        omega: f64,
+        inputs: &[InputChannel],
+        outputs: &[OutputChannel],
+        s: &Structure,
+    ) -> Result<Vec<c64>, Error> {
+        let parts = ViscousParts {
+            band: self
+                .c
+                .cloned()
+                .unwrap_or_else(|| SymBand::zeros(self.n, self.kd)),
+            low_rank: self.low_rank.cloned(),
+        };
+        let dm = DampingMatrix::Viscous(parts.to_dense());
+        let one = response_dense(s, &dm, inputs, outputs, &[omega])?;
+        // response_dense applies the output quantity; undo it (the caller applies it again).
+        let mut vals = vec![c64::new(0.0, 0.0); outputs.len() * inputs.len()];
+        for (r, o) in outputs.iter().enumerate() {
+            let factor = match o.quantity {
+                Quantity::Disp => c64::new(1.0, 0.0),
+                Quantity::Vel => c64::new(0.0, omega),
+                Quantity::Acc => c64::new(-omega * omega, 0.0),
+            };
+            for j in 0..inputs.len() {
+                vals[r * inputs.len() + j] = one.h[r][j][0] / factor;
+            }
+        }
+        Ok(vals)
+    }
+}
+
+/// Direct frequency response by a dense LU of Z(ω) at every frequency, O(N³) each: the reference
+/// the band solver is validated against (and the path for a dense C of high rank).
+pub fn response_dense(
     s: &Structure,
     damping: &DampingMatrix,
     inputs: &[InputChannel],

@@ -1,13 +1,22 @@
 //! Newmark-β on M q̈ + C q̇ + K q = B_f u(t) (average acceleration: γ = 1/2, β = 1/4,
 //! unconditionally stable, no numerical damping, second order). The effective stiffness
-//! K + γ/(βΔt)·C + 1/(βΔt²)·M is factored once (sparse Cholesky); each step is one solve and
-//! two sparse products, O(n) for a beam.
+//! K_eff = K + γ/(βΔt)·C + 1/(βΔt²)·M is factored once; each step is one solve and two products,
+//! O(n) for a beam.
+//!
+//! [`run_with`] works on the band M and K and the structured C of
+//! [`crate::assembly::ViscousParts`] (band part plus modal low-rank part U diag(d) Uᵀ): K_eff's
+//! band part is factored by a band Cholesky (O(n·b²), b = 5) and the low-rank part is added by the
+//! Woodbury identity with the r × r capacitance (a₁D)⁻¹ + UᵀK_b⁻¹U factored once; memory
+//! O(n·(b + r)), no n × n matrix. [`run`] keeps the interface that takes a dense C: a C within
+//! the band goes to the band path, any other to [`run_dense`] (the previous sparse-Cholesky
+//! integrator, kept as the reference).
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Accum, Mat, MatRef, Par, Side};
 
-use crate::assembly::{InputChannel, OutputChannel, Quantity, Structure};
+use crate::assembly::damping::LowRank;
+use crate::assembly::{InputChannel, OutputChannel, Quantity, Structure, SymBand, ViscousParts};
 use crate::error::Error;
 
 const GAMMA: f64 = 0.5;
@@ -49,9 +58,203 @@ pub struct NewmarkSetup<'a> {
     pub v0: Option<Vec<f64>>,
 }
 
+/// A Newmark run on the structured damping (no dense matrix anywhere).
+pub struct NewmarkBandSetup<'a> {
+    pub structure: &'a Structure,
+    pub damping: &'a ViscousParts,
+    pub inputs: &'a [InputChannel],
+    pub outputs: &'a [OutputChannel],
+    pub dt: f64,
+    pub q0: Option<Vec<f64>>,
+    pub v0: Option<Vec<f64>>,
+}
+
 /// Integrates from the sampled inputs `u[input][k]`; returns y[output][k] and, for checks, the
-/// total mechanical energy ½q̇ᵀMq̇ + ½qᵀKq at every sample.
+/// total mechanical energy ½q̇ᵀMq̇ + ½qᵀKq at every sample. A dense C within the band of M and K
+/// runs on the band path ([`run_with`]), any other on [`run_dense`].
 pub fn run(setup: &NewmarkSetup<'_>, u: &[Vec<f64>]) -> Result<(Vec<Vec<f64>>, Vec<f64>), Error> {
+    let kd = setup.structure.mass_band().kd();
+    match SymBand::from_dense(setup.damping.as_ref(), kd) {
+        Some(band) => {
+            let parts = ViscousParts {
+                band,
+                low_rank: None,
+            };
+            run_with(
+                &NewmarkBandSetup {
+                    structure: setup.structure,
+                    damping: &parts,
+                    inputs: setup.inputs,
+                    outputs: setup.outputs,
+                    dt: setup.dt,
+                    q0: setup.q0.clone(),
+                    v0: setup.v0.clone(),
+                },
+                u,
+            )
+        }
+        None => run_dense(setup, u),
+    }
+}
+
+/// K_eff⁻¹ (or M⁻¹) = B⁻¹ − B⁻¹U S⁻¹ UᵀB⁻¹ with B the band part (Cholesky) and S the capacitance.
+struct BandWoodbury {
+    band: crate::assembly::band::BandCholesky,
+    /// Y = B⁻¹U (n × r) and the Cholesky of S = (a₁D)⁻¹ + UᵀY.
+    low: Option<(Mat<f64>, Mat<f64>, faer::linalg::solvers::Llt<f64>)>,
+}
+
+impl BandWoodbury {
+    fn new(
+        b: &SymBand,
+        low: Option<(&LowRank, f64)>,
+        matrix: &'static str,
+    ) -> Result<BandWoodbury, Error> {
+        let n = b.n();
+        let band = b.cholesky().ok_or(Error::NotPositiveDefinite {
+            matrix,
+            free_dofs: n,
+        })?;
+        let low = match low {
+            Some((lr, scale)) if lr.rank() > 0 && scale != 0.0 => {
+                let r = lr.rank();
+                let mut y = lr.u.clone();
+                for q in 0..r {
+                    let col = y
+                        .col_mut(q)
+                        .try_as_col_major_mut()
+                        .expect("columns of a Mat are contiguous")
+                        .as_slice_mut();
+                    band.solve_in_place(col);
+                }
+                let uty = lr.u.transpose() * &y;
+                let s = Mat::from_fn(r, r, |i, j| {
+                    0.5 * (uty[(i, j)] + uty[(j, i)])
+                        + if i == j { 1.0 / (scale * lr.d[i]) } else { 0.0 }
+                });
+                let llt = s.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
+                    matrix,
+                    free_dofs: n,
+                })?;
+                Some((lr.u.clone(), y, llt))
+            }
+            _ => None,
+        };
+        Ok(BandWoodbury { band, low })
+    }
+    fn solve_in_place(&self, x: &mut [f64]) {
+        self.band.solve_in_place(x);
+        if let Some((u, y, llt)) = &self.low {
+            let t = Mat::from_fn(u.ncols(), 1, |q, _| {
+                let c = u.col(q);
+                (0..x.len()).map(|i| c[i] * x[i]).sum::<f64>()
+            });
+            let s = llt.solve(&t);
+            for q in 0..u.ncols() {
+                let (yq, sq) = (y.col(q), s[(q, 0)]);
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi -= yq[i] * sq;
+                }
+            }
+        }
+    }
+}
+
+/// Newmark on the band M, K and the structured C: see the module doc.
+pub fn run_with(
+    setup: &NewmarkBandSetup<'_>,
+    u: &[Vec<f64>],
+) -> Result<(Vec<Vec<f64>>, Vec<f64>), Error> {
+    let s = setup.structure;
+    let n = s.len();
+    let dt = setup.dt;
+    let steps = u.first().map_or(0, |v| v.len());
+    let (m, k, c) = (s.mass_band(), s.stiffness_band(), setup.damping);
+    let (a0, a1) = (1.0 / (BETA * dt * dt), GAMMA / (BETA * dt));
+    let keff_band = k.combine(1.0, &c.band, a1).combine(1.0, m, a0);
+    let keff = BandWoodbury::new(
+        &keff_band,
+        c.low_rank.as_ref().map(|l| (l, a1)),
+        "Newmark effective stiffness",
+    )?;
+    let mass = BandWoodbury::new(m, None, "mass")?;
+    let force = |kk: usize, f: &mut [f64]| {
+        f.fill(0.0);
+        for (j, inp) in setup.inputs.iter().enumerate() {
+            f[inp.eq] += u[j][kk];
+        }
+    };
+    let init = |v: &Option<Vec<f64>>| v.clone().unwrap_or_else(|| vec![0.0; n]);
+    let mut q = init(&setup.q0);
+    let mut v = init(&setup.v0);
+    let (mut kq, mut cv, mut mt, mut ct) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut pm, mut pc, mut qn) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut acc = vec![0.0; n];
+    if steps > 0 {
+        k.mul_slice(&q, &mut kq);
+        c.mul_slice(&v, &mut cv);
+        force(0, &mut acc);
+        for i in 0..n {
+            acc[i] -= kq[i] + cv[i];
+        }
+        mass.solve_in_place(&mut acc);
+    }
+    let mut y = vec![Vec::with_capacity(steps); setup.outputs.len()];
+    let mut energy = Vec::with_capacity(steps);
+    for kk in 0..steps {
+        for (r, o) in setup.outputs.iter().enumerate() {
+            y[r].push(match o.quantity {
+                Quantity::Disp => q[o.eq],
+                Quantity::Vel => v[o.eq],
+                Quantity::Acc => acc[o.eq],
+            });
+        }
+        k.mul_slice(&q, &mut kq);
+        m.mul_slice(&v, &mut mt);
+        let e: f64 = 0.5 * (0..n).map(|i| v[i] * mt[i] + q[i] * kq[i]).sum::<f64>();
+        if !e.is_finite() {
+            return Err(Error::Singular {
+                stage: format!(
+                    "Newmark integration at step {kk} (t = {} s)",
+                    kk as f64 * dt
+                ),
+                detail: "non-finite state".into(),
+            });
+        }
+        energy.push(e);
+        if kk + 1 == steps {
+            break;
+        }
+        // rhs = F + M(a0 q + (1/β)/Δt v + (1/(2β) − 1) a) + C(a1 q + (γ/β − 1) v + Δt(γ/(2β) − 1) a)
+        for i in 0..n {
+            pm[i] = a0 * q[i] + v[i] / (BETA * dt) + (0.5 / BETA - 1.0) * acc[i];
+            pc[i] = a1 * q[i]
+                + (GAMMA / BETA - 1.0) * v[i]
+                + dt * (GAMMA / (2.0 * BETA) - 1.0) * acc[i];
+        }
+        m.mul_slice(&pm, &mut mt);
+        c.mul_slice(&pc, &mut ct);
+        force(kk + 1, &mut qn);
+        for i in 0..n {
+            qn[i] += mt[i] + ct[i];
+        }
+        keff.solve_in_place(&mut qn);
+        for i in 0..n {
+            let an = a0 * (qn[i] - q[i]) - v[i] / (BETA * dt) - (0.5 / BETA - 1.0) * acc[i];
+            v[i] += dt * ((1.0 - GAMMA) * acc[i] + GAMMA * an);
+            acc[i] = an;
+        }
+        std::mem::swap(&mut q, &mut qn);
+    }
+    Ok((y, energy))
+}
+
+/// The previous integrator: dense C, sparse Cholesky of K_eff assembled from dense matrices
+/// (O(n²) memory). The reference [`run_with`] is validated against.
+pub fn run_dense(
+    setup: &NewmarkSetup<'_>,
+    u: &[Vec<f64>],
+) -> Result<(Vec<Vec<f64>>, Vec<f64>), Error> {
     let s = setup.structure;
     let n = s.len();
     let dt = setup.dt;

@@ -2,6 +2,7 @@
 //! its source; regression numbers live elsewhere and are labelled as such.
 
 mod ase;
+mod banded;
 mod cantilever;
 mod damping;
 mod flutter;
