@@ -92,13 +92,23 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 })?
             }
             None => {
-                let damping = p
-                    .damping
-                    .as_ref()
-                    .expect("small models carry their damping");
-                opts.timed("frequency response", || {
-                    frequency::response(&p.structure, damping, &p.inputs, &p.outputs, &omega)
-                })?
+                // Band LU per frequency on the structured damping (band and modal low-rank
+                // parts), with a bar on long sweeps.
+                let damping = flexwing::assembly::damping_operator(&p.structure, &p.model.damping)?;
+                let bar = crate::common::progress(opts, omega.len() as u64, "of the frequencies");
+                let tick = |k: usize| bar.inc(k as u64);
+                let frf = opts.timed("frequency response", || {
+                    frequency::response_with(
+                        &p.structure,
+                        &damping,
+                        &p.inputs,
+                        &p.outputs,
+                        &omega,
+                        Some(&tick),
+                    )
+                });
+                bar.finish_and_clear();
+                frf?
             }
         };
         (p.model.title.clone(), modes, frf)

@@ -5,16 +5,16 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use flexwing::aero::{AeroModel, Divergence, FlutterProblem, Theory, modal_structural_damping};
-use flexwing::assembly::{assemble, channels, damping_matrix};
+use flexwing::aero::{AeroModel, Divergence, FlutterProblem, Theory};
+use flexwing::assembly::{assemble, channels, damping_operator};
 use flexwing::io::{Table, write_atomic};
 use flexwing::model::Model;
 use flexwing::plot::{self, Figure};
-use flexwing::statespace::{self, Coordinates};
+use flexwing::statespace;
 use flexwing::time::{self, Hold, Signal, TimeHistory};
 use flexwing::{Error, InputError, frequency, modal};
 
-use crate::common::{Options, load_model};
+use crate::common::{AUTO_SUPERPOSITION_MODES, DIRECT_MAX_DOFS, Options, load_model};
 
 #[derive(clap::Args)]
 #[command(
@@ -221,7 +221,8 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     )?;
 
     page.heading("Frequency response");
-    let damping = damping_matrix(&s, &model.damping)?;
+    // Damping in structured form (band part, modal low-rank part): no N × N matrix.
+    let damping = damping_operator(&s, &model.damping)?;
     let inputs = channels::parse_inputs(&[], &s.dofs)?;
     let outputs = channels::parse_outputs(&[], &s.dofs)?;
     let top = modes.omega_rad_s[modes.len().min(8) - 1];
@@ -229,7 +230,40 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         &format!("{}:{}:1500:log", modes.omega_rad_s[0] / 10.0, 1.5 * top),
         "--omega",
     )?;
-    let frf = frequency::response(&s, &damping, &inputs, &outputs, &omega)?;
+    // The automatic modal switch of frf, simulate and statespace: above DIRECT_MAX_DOFS, modal
+    // superposition on the lowest AUTO_SUPERPOSITION_MODES modes (with static correction).
+    let (frf, how) = if s.len() > DIRECT_MAX_DOFS {
+        let n = AUTO_SUPERPOSITION_MODES.min(avail);
+        eprintln!(
+            "note: {} DoFs: modal superposition on the lowest {n} modes for the frequency response",
+            s.len()
+        );
+        let fm = modal::solve(&s, Some(n))?;
+        let (cm, g) = damping.modal(fm.shapes());
+        let frf = if g != 0.0 {
+            // Structural damping has no state space: the modal dynamic stiffness per frequency.
+            modal_hysteretic_frf(&s, &fm, g, &inputs, &outputs, &omega)?
+        } else {
+            let ss = statespace::modal_form_with(&s, &cm, &fm, &inputs, &outputs, true)?;
+            frequency::from_state_space(&ss, &omega)?
+        };
+        (
+            frf,
+            format!(
+                "Modal superposition on the lowest {n} modes with static correction: the model has {} DoFs, above the {DIRECT_MAX_DOFS} of direct solves (as frf, simulate and statespace do).",
+                s.len()
+            ),
+        )
+    } else {
+        let frf = frequency::response_with(&s, &damping, &inputs, &outputs, &omega, None)?;
+        (
+            frf,
+            format!(
+                "Direct solve in physical coordinates ({} DoFs): band LU of (1 + ig)K − ω²M + iωC at each frequency.",
+                s.len()
+            ),
+        )
+    };
     page.figure(
         &dir,
         "bode",
@@ -238,9 +272,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         opts,
     )?;
     page.files.push((dir.join("frf.csv"), frf.table().to_csv()));
-    page.para("The full response is in frf.csv.");
+    page.para(&format!("{how} The full response is in frf.csv."));
 
-    if let Ok(c) = damping.viscous("time response") {
+    let chirp_modes = modes.len().min(12);
+    if let Ok(cm) = statespace::modal_damping(&model.damping, &modes, "time response") {
         page.heading("Time response");
         let f_end = modes.f_hz()[modes.len().min(3) - 1] * 1.2;
         let chirp = Signal::Chirp {
@@ -251,16 +286,18 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         };
         let inp = channels::parse_inputs(&["tip.v".into()], &s.dofs)?;
         let out = channels::parse_outputs(&["tip.v.acc".into(), "tip.v".into()], &s.dofs)?;
-        let ss = statespace::build(
-            &s,
-            c,
-            &inp,
-            &out,
-            Coordinates::Modal {
-                modes: modes.len().min(12),
-                static_correction: false,
-            },
-        )?;
+        let cm_modes = modal::solve(&s, Some(chirp_modes))?;
+        let cm = if chirp_modes == modes.len() {
+            cm
+        } else {
+            statespace::modal_damping(&model.damping, &cm_modes, "time response")?
+        };
+        // ΦᵀCΦ from the structured C (equal to the diagonal form above for Rayleigh and modal).
+        let cm_full = match &damping {
+            flexwing::assembly::DampingOperator::Viscous(c) => c.project(cm_modes.shapes()),
+            _ => cm,
+        };
+        let ss = statespace::modal_form_with(&s, &cm_full, &cm_modes, &inp, &out, false)?;
         let dt = 1e-3;
         let (t, u) = time::sample(std::slice::from_ref(&chirp), dt, 10_001);
         let y = time::simulate(&ss, dt, Hold::Zoh, &u, &vec![0.0; ss.n_states()]);
@@ -291,7 +328,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         let fm = modal::solve(&s, Some(n))?;
         let aero = AeroModel::new(&model, &s, fm.shapes(), Theory::Unsteady)
             .expect("aerodynamic segments");
-        let (cs, g) = modal_structural_damping(&damping_matrix(&s, &model.damping)?, &fm);
+        let (cs, g) = damping.modal(fm.shapes());
         let rho = flight.density_kg_m3;
         let problem = FlutterProblem {
             aero: &aero,
@@ -360,4 +397,52 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         page.files.len() + 1 + page.body.matches("<figure").count()
     );
     Ok(())
+}
+
+/// H = Φ (Ω² − ω² + i g Ω²)⁻¹ Φᵀ B (diagonal: Φ mass-normalised) plus the static correction
+/// (K⁻¹ − ΦΩ⁻²Φᵀ)B(1 + ig)⁻¹ for structural damping, where no state space exists.
+fn modal_hysteretic_frf(
+    s: &flexwing::assembly::Structure,
+    modes: &modal::Modes,
+    g: f64,
+    inputs: &[flexwing::assembly::InputChannel],
+    outputs: &[flexwing::assembly::OutputChannel],
+    omega: &[f64],
+) -> Result<frequency::Frf, Error> {
+    use flexwing::assembly::Quantity;
+    use flexwing::faer::c64;
+    let phi = modes.shapes();
+    let w2: Vec<f64> = modes.omega_rad_s.iter().map(|w| w * w).collect();
+    let mut h = vec![vec![Vec::with_capacity(omega.len()); inputs.len()]; outputs.len()];
+    for (j, inp) in inputs.iter().enumerate() {
+        let mut flex = vec![0.0; s.len()];
+        flex[inp.eq] = 1.0;
+        let mut fm = flexwing::faer::Mat::from_fn(s.len(), 1, |i, _| flex[i]);
+        s.flexibility().solve_in_place(fm.as_mut());
+        for (r, o) in outputs.iter().enumerate() {
+            let resid = fm[(o.eq, 0)]
+                - (0..modes.len())
+                    .map(|m| phi[(o.eq, m)] * phi[(inp.eq, m)] / w2[m])
+                    .sum::<f64>();
+            for &w in omega {
+                let mut x = c64::new(resid, 0.0) / c64::new(1.0, g);
+                for m in 0..modes.len() {
+                    x += c64::new(phi[(o.eq, m)] * phi[(inp.eq, m)], 0.0)
+                        / c64::new(w2[m] - w * w, g * w2[m]);
+                }
+                let f = match o.quantity {
+                    Quantity::Disp => c64::new(1.0, 0.0),
+                    Quantity::Vel => c64::new(0.0, w),
+                    Quantity::Acc => c64::new(-w * w, 0.0),
+                };
+                h[r][j].push(f * x);
+            }
+        }
+    }
+    Ok(frequency::Frf {
+        omega_rad_s: omega.to_vec(),
+        inputs: inputs.iter().map(|i| i.label.clone()).collect(),
+        outputs: outputs.iter().map(|o| o.label.clone()).collect(),
+        h,
+    })
 }

@@ -173,16 +173,18 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                         .into(),
                 );
             }
-            let setup = newmark::NewmarkSetup {
+            // Band M, K and structured C (no N × N matrix): any model size.
+            let damping = flexwing::assembly::damping_operator(&p.structure, &p.model.damping)?;
+            let setup = newmark::NewmarkBandSetup {
                 structure: &p.structure,
-                damping: p.viscous("a Newmark simulation")?,
+                damping: damping.viscous("a Newmark simulation")?,
                 inputs: &p.inputs,
                 outputs: &p.outputs,
                 dt: a.dt,
                 q0: physical_q0()?,
                 v0: None,
             };
-            newmark::run(&setup, &u)?.0
+            newmark::run_with(&setup, &u)?.0
         }
         Method::Zoh | Method::Foh => {
             let modal = p.superposition_modes(a.modes)?;

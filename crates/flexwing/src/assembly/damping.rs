@@ -196,3 +196,36 @@ pub fn damping_operator(s: &Structure, damping: &Damping) -> Result<DampingOpera
         Damping::Structural { g } => DampingOperator::Hysteretic { g: *g },
     })
 }
+
+impl ViscousParts {
+    /// Φᵀ C Φ from the parts (band products and ΦᵀU), O(n·(b + r)) per mode pair column, no n × n
+    /// matrix; equal to the product with the dense C of [`damping_matrix`].
+    pub fn project(&self, phi: faer::MatRef<'_, f64>) -> Mat<f64> {
+        let (n, nm) = (phi.nrows(), phi.ncols());
+        let mut cphi = Mat::<f64>::zeros(n, nm);
+        let mut x = vec![0.0; n];
+        let mut y = vec![0.0; n];
+        for j in 0..nm {
+            for (i, v) in x.iter_mut().enumerate() {
+                *v = phi[(i, j)];
+            }
+            self.mul_slice(&x, &mut y);
+            for (i, v) in y.iter().enumerate() {
+                cphi[(i, j)] = *v;
+            }
+        }
+        let p = phi.transpose() * &cphi;
+        Mat::from_fn(nm, nm, |i, j| 0.5 * (p[(i, j)] + p[(j, i)]))
+    }
+}
+
+impl DampingOperator {
+    /// Modal damping Φᵀ C Φ and the structural g, as [`crate::aero::modal_structural_damping`]
+    /// gives them from the dense C (viscous: (ΦᵀCΦ, 0); structural: (0, g)).
+    pub fn modal(&self, phi: faer::MatRef<'_, f64>) -> (Mat<f64>, f64) {
+        match self {
+            DampingOperator::Viscous(c) => (c.project(phi), 0.0),
+            DampingOperator::Hysteretic { g } => (Mat::zeros(phi.ncols(), phi.ncols()), *g),
+        }
+    }
+}
