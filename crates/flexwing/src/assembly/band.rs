@@ -328,10 +328,25 @@ impl<T: BandScalar> GeneralBand<T> {
     /// singular when |u_jj| ≤ [`PIVOT_TOL`]·`scale[j]`. For Z = K − ω²M the scale is the column sum
     /// of |K| + ω²|M| (the size of the terms that cancel at a resonance), not of |Z|: a decoupled
     /// DoF at its resonance has a column of pure round-off.
-    pub fn factor_scaled(mut self, scale: &[f64]) -> Result<BandLu<T>, BandLuError> {
-        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
+    pub fn factor_scaled(self, scale: &[f64]) -> Result<BandLu<T>, BandLuError> {
+        // The wing's band (kd = 5) with constant bounds, so the inner loops unroll.
+        match (self.kl, self.ku) {
+            (5, 5) => self.factor_core(5, 5, scale),
+            (kl, ku) => self.factor_core(kl, ku, scale),
+        }
+    }
+    #[inline(always)]
+    fn factor_core(
+        mut self,
+        kl: usize,
+        ku: usize,
+        scale: &[f64],
+    ) -> Result<BandLu<T>, BandLuError> {
+        let n = self.n;
+        let ld = 2 * kl + ku + 1;
         assert_eq!(scale.len(), n, "one scale per column");
         let norms = scale;
+        let mut inv_diag = vec![T::ZERO; n];
         let mut ipiv = vec![0usize; n];
         // The fill-in rows above the original band start at zero (zeros() guarantees it; callers
         // only set entries inside the band).
@@ -372,6 +387,7 @@ impl<T: BandScalar> GeneralBand<T> {
                 }
             }
             let inv = T::ONE / self.data[col + kv];
+            inv_diag[j] = inv;
             for i in 1..=km {
                 let v = self.data[col + kv + i] * inv;
                 self.data[col + kv + i] = v;
@@ -396,6 +412,7 @@ impl<T: BandScalar> GeneralBand<T> {
         Ok(BandLu {
             a: self,
             ipiv,
+            inv_diag,
             min_relative_pivot: min_rel,
         })
     }
@@ -406,6 +423,8 @@ impl<T: BandScalar> GeneralBand<T> {
 pub struct BandLu<T> {
     a: GeneralBand<T>,
     ipiv: Vec<usize>,
+    /// 1/u_jj (the back substitution multiplies instead of dividing).
+    inv_diag: Vec<T>,
     /// min over j of |u_jj| / ‖A e_j‖₁: how close the factorization came to a round-off pivot.
     pub min_relative_pivot: f64,
 }
@@ -420,9 +439,16 @@ impl<T: BandScalar> BandLu<T> {
     }
     /// Solves A x = b in place (LAPACK `zgbtrs`, no transpose).
     pub fn solve_in_place(&self, b: &mut [T]) {
+        match (self.a.kl, self.a.ku) {
+            (5, 5) => self.solve_core(5, 5, b),
+            (kl, ku) => self.solve_core(kl, ku, b),
+        }
+    }
+    #[inline(always)]
+    fn solve_core(&self, kl: usize, ku: usize, b: &mut [T]) {
         let a = &self.a;
-        let (n, kl, ku) = (a.n, a.kl, a.ku);
-        let ld = a.ld();
+        let n = a.n;
+        let ld = 2 * kl + ku + 1;
         let kv = kl + ku;
         assert_eq!(b.len(), n, "right-hand side length");
         // L: apply the interchanges and eliminations column by column.
@@ -444,7 +470,7 @@ impl<T: BandScalar> BandLu<T> {
         // U: back substitution by columns (bandwidth kl + ku above the diagonal).
         for j in (0..n).rev() {
             let col = j * ld + kv;
-            let xj = b[j] / a.data[col];
+            let xj = b[j] * self.inv_diag[j];
             b[j] = xj;
             if xj != T::ZERO {
                 let i0 = j.saturating_sub(kv);

@@ -217,6 +217,9 @@ pub fn response_with(
 }
 
 /// The per-frequency band solve of [`response_with`].
+///
+/// Written for a symmetric diagonal scaling Z̃ = D Z D (Z̃ y = D b, x = D y), with D = I at
+/// present (see `solve`).
 struct BandSolver<'a> {
     n: usize,
     kd: usize,
@@ -225,20 +228,24 @@ struct BandSolver<'a> {
     c: Option<&'a SymBand>,
     low_rank: Option<&'a LowRank>,
     g: f64,
-    /// ‖·‖∞ of K, M, C_b and of U diag(d) Uᵀ (bounded by Σ |d_r| ‖u_r‖∞ ‖u_r‖₁).
-    norms: [f64; 4],
-    /// Column sums of |K|, |M|, |C_b| (the round-off scale of each column of Z).
+    /// Column sums of |K|, |M|, |C_b|.
     col_abs: [Vec<f64>; 3],
 }
 
 struct Workspace {
     band: Option<GeneralBand<c64>>,
+    /// Z̃'s lower diagonals, `zd[d·n + j] = Z̃[j+d, j]` (kept for the residual).
+    zd: Vec<c64>,
+    /// The round-off scale of each column of Z̃ (see [`GeneralBand::factor_scaled`]): the
+    /// column sums of |K̃|(1 + |g|) + ω²|M̃| + ω|C̃|.
+    scale: Vec<f64>,
+    /// The equilibration D.
+    dsc: Vec<f64>,
+    /// D U (the scaled low-rank factor).
+    ut: Mat<f64>,
     x: Vec<c64>,
     r: Vec<c64>,
-    re: Vec<f64>,
-    im: Vec<f64>,
-    t1: Vec<f64>,
-    t2: Vec<f64>,
+    b: Vec<c64>,
 }
 
 impl<'a> BandSolver<'a> {
@@ -247,30 +254,21 @@ impl<'a> BandSolver<'a> {
         let c = parts
             .map(|p| &p.band)
             .filter(|b| b.lower_diagonals().iter().any(|&v| v != 0.0));
+        assert!(
+            k.kd() == m.kd() && c.is_none_or(|c| c.kd() == k.kd()),
+            "M, K and C share one band"
+        );
         let low_rank = parts
             .and_then(|p| p.low_rank.as_ref())
             .filter(|l| l.rank() > 0);
-        let inf = |b: &SymBand| b.abs_row_sums().into_iter().fold(0.0, f64::max);
-        let lr_norm = low_rank.map_or(0.0, |l| {
-            (0..l.rank())
-                .map(|r| {
-                    let col = l.u.col(r);
-                    let (mx, s1) = col
-                        .iter()
-                        .fold((0.0f64, 0.0), |(mx, s1), v| (mx.max(v.abs()), s1 + v.abs()));
-                    l.d[r].abs() * mx * s1
-                })
-                .sum()
-        });
         BandSolver {
             n: s.len(),
-            kd: k.kd().max(m.kd()),
+            kd: k.kd(),
             k,
             m,
             c,
             low_rank,
             g,
-            norms: [inf(k), inf(m), c.map_or(0.0, inf), lr_norm],
             col_abs: [
                 k.abs_row_sums(),
                 m.abs_row_sums(),
@@ -282,61 +280,53 @@ impl<'a> BandSolver<'a> {
         let n = self.n;
         Workspace {
             band: Some(GeneralBand::zeros(n, self.kd, self.kd)),
+            zd: vec![c64::new(0.0, 0.0); (self.kd + 1) * n],
+            scale: vec![0.0; n],
+            dsc: vec![1.0; n],
+            ut: Mat::zeros(n, self.low_rank.map_or(0, |l| l.rank())),
             x: vec![c64::new(0.0, 0.0); n],
             r: vec![c64::new(0.0, 0.0); n],
-            re: vec![0.0; n],
-            im: vec![0.0; n],
-            t1: vec![0.0; n],
-            t2: vec![0.0; n],
+            b: vec![c64::new(0.0, 0.0); n],
         }
     }
-    /// r = b − Z x, with Z applied from its parts (K, M, C_b band; U D Uᵀ).
-    fn residual(&self, w: &mut Workspace, omega: f64, b: &[c64]) {
-        let n = self.n;
+    /// r = b − Z̃ x, with Z̃'s lower diagonals `w.zd` (symmetric band) and (DU) iωD_r (DU)ᵀ.
+    #[allow(clippy::too_many_arguments)]
+    fn residual(
+        &self,
+        zd: &[c64],
+        ut: &Mat<f64>,
+        x: &[c64],
+        r: &mut [c64],
+        omega: f64,
+        b: &[c64],
+        low: bool,
+    ) {
+        let (n, kd) = (self.n, self.kd);
         for i in 0..n {
-            w.re[i] = w.x[i].re;
-            w.im[i] = w.x[i].im;
+            r[i] = b[i] - zd[i] * x[i];
         }
-        for i in 0..n {
-            w.r[i] = b[i];
-        }
-        // (1 + ig) K x
-        self.k.mul_slice(&w.re, &mut w.t1);
-        self.k.mul_slice(&w.im, &mut w.t2);
-        for i in 0..n {
-            w.r[i] -= c64::new(1.0, self.g) * c64::new(w.t1[i], w.t2[i]);
-        }
-        // − ω² M x
-        self.m.mul_slice(&w.re, &mut w.t1);
-        self.m.mul_slice(&w.im, &mut w.t2);
-        for i in 0..n {
-            w.r[i] += c64::new(omega * omega * w.t1[i], omega * omega * w.t2[i]);
-        }
-        // + iω C x
-        if let Some(c) = self.c {
-            c.mul_slice(&w.re, &mut w.t1);
-            c.mul_slice(&w.im, &mut w.t2);
-            for i in 0..n {
-                w.r[i] -= c64::new(0.0, omega) * c64::new(w.t1[i], w.t2[i]);
+        for d in 1..=kd {
+            let z = &zd[d * n..d * n + n - d];
+            for ((ri, zi), xi) in r[d..].iter_mut().zip(z).zip(&x[..n - d]) {
+                *ri -= *zi * *xi;
+            }
+            for ((ri, zi), xi) in r[..n - d].iter_mut().zip(z).zip(&x[d..]) {
+                *ri -= *zi * *xi;
             }
         }
-        if let Some(lr) = self.low_rank {
+        if let (Some(lr), true) = (self.low_rank, low) {
             for (q, &d) in lr.d.iter().enumerate() {
-                let col = lr.u.col(q);
+                let col = ut.col(q);
                 let mut t = c64::new(0.0, 0.0);
                 for i in 0..n {
-                    t += w.x[i] * col[i];
+                    t += x[i] * col[i];
                 }
                 let t = c64::new(0.0, omega * d) * t;
                 for i in 0..n {
-                    w.r[i] -= t * col[i];
+                    r[i] -= t * col[i];
                 }
             }
         }
-    }
-    fn norm_z(&self, omega: f64) -> f64 {
-        let [k, m, c, lr] = self.norms;
-        (1.0 + self.g.abs()) * k + omega * omega * m + omega.abs() * (c + lr)
     }
     /// X[:, j] at the output equations, one value per (output, input), output-major.
     fn solve(
@@ -348,30 +338,66 @@ impl<'a> BandSolver<'a> {
         s: &Structure,
     ) -> Result<Vec<c64>, Error> {
         let stage = || format!("direct frequency response at ω = {omega} rad/s");
-        let (k, m, g) = (self.k, self.m, self.g);
-        let kd = self.kd;
-        let c = self.c;
+        let (k, m, g, c) = (self.k, self.m, self.g, self.c);
+        let (n, kd) = (self.n, self.kd);
+        let (kdat, mdat) = (k.lower_diagonals(), m.lower_diagonals());
+        let cdat = c.map(|c| c.lower_diagonals());
+        let (w2, wa, ga) = (omega * omega, omega.abs(), 1.0 + g.abs());
+        // D = I. A symmetric power-of-two equilibration (D_j ≈ 1/√|Z_jj|, which stops the row
+        // interchanges between deflection and slope rows) was measured: no faster, and less
+        // accurate (1.5e-2 against scipy at 999 elements and 5 rad/s, against 7.5e-4 unscaled).
+        w.dsc.fill(1.0);
+        // Z's lower diagonals and the round-off scale of each column.
+        match cdat {
+            Some(cd) => {
+                for (((z, &kv), &mv), &cv) in w.zd.iter_mut().zip(kdat).zip(mdat).zip(cd) {
+                    *z = c64::new(kv - w2 * mv, g * kv + omega * cv);
+                }
+            }
+            None => {
+                for ((z, &kv), &mv) in w.zd.iter_mut().zip(kdat).zip(mdat) {
+                    *z = c64::new(kv - w2 * mv, g * kv);
+                }
+            }
+        }
+        let [ka, ma, ca] = &self.col_abs;
+        for (((sc, &k), &m), &c) in w.scale.iter_mut().zip(ka).zip(ma).zip(ca) {
+            *sc = ga * k + w2 * m + wa * c;
+        }
         let mut band = w
             .band
             .take()
-            .unwrap_or_else(|| GeneralBand::zeros(self.n, kd, kd));
-        band.fill_symmetric(|d, j| {
-            let (kv, mv) = (k.get(j + d, j), m.get(j + d, j));
-            let cv = c.map_or(0.0, |c| c.get(j + d, j));
-            c64::new(kv - omega * omega * mv, g * kv + omega * cv)
-        });
+            .unwrap_or_else(|| GeneralBand::zeros(n, kd, kd));
+        let zd = &w.zd;
+        band.fill_symmetric(|d, j| zd[d * n + j]);
         let low_rank = self.low_rank.filter(|_| omega != 0.0);
-        let [ka, ma, ca] = &self.col_abs;
-        let scale: Vec<f64> = (0..self.n)
-            .map(|j| (1.0 + g.abs()) * ka[j] + omega * omega * ma[j] + omega.abs() * ca[j])
-            .collect();
-        let lu = match band.factor_scaled(&scale) {
+        if let Some(lr) = low_rank {
+            for q in 0..lr.rank() {
+                for i in 0..n {
+                    w.ut[(i, q)] = w.dsc[i] * lr.u[(i, q)];
+                }
+            }
+        }
+        // ‖Z̃‖∞ (symmetric: the largest column sum) plus the low-rank term's bound.
+        let nz = w.scale.iter().fold(0.0f64, |a, &b| a.max(b))
+            + low_rank.map_or(0.0, |lr| {
+                (0..lr.rank())
+                    .map(|q| {
+                        let (mx, s1) =
+                            w.ut.col(q)
+                                .iter()
+                                .fold((0.0f64, 0.0), |(mx, s1), v| (mx.max(v.abs()), s1 + v.abs()));
+                        wa * lr.d[q].abs() * mx * s1
+                    })
+                    .sum::<f64>()
+            });
+        let lu = match band.factor_scaled(&w.scale) {
             Ok(lu) => lu,
             Err(BandLuError::Singular {
                 column,
                 relative_pivot,
             }) => {
-                if low_rank.is_some() && self.n <= crate::assembly::DENSE_MAX_DOFS.min(3000) {
+                if low_rank.is_some() && self.n <= 3000 {
                     // Only K − ω²M is singular; Z itself is damped: dense LU at this frequency.
                     return self.solve_dense(omega, inputs, outputs, s);
                 }
@@ -393,16 +419,17 @@ impl<'a> BandSolver<'a> {
                 });
             }
         };
-        // Woodbury: Y = Z_b⁻¹ U and the capacitance S = D⁻¹/(iω) + Uᵀ Y, once per frequency.
+        // Woodbury: Y = Z̃_b⁻¹ Ũ and the capacitance S = D_r⁻¹/(iω) + Ũᵀ Y, once per frequency.
+        let ut = &w.ut;
         let wood = match low_rank {
             None => None,
             Some(lr) => {
                 let r = lr.rank();
-                let mut y = vec![c64::new(0.0, 0.0); self.n * r];
+                let mut y = vec![c64::new(0.0, 0.0); n * r];
                 for q in 0..r {
-                    let yq = &mut y[q * self.n..(q + 1) * self.n];
+                    let yq = &mut y[q * n..(q + 1) * n];
                     for (i, v) in yq.iter_mut().enumerate() {
-                        *v = c64::new(lr.u[(i, q)], 0.0);
+                        *v = c64::new(ut[(i, q)], 0.0);
                     }
                     lu.solve_in_place(yq);
                 }
@@ -412,22 +439,21 @@ impl<'a> BandSolver<'a> {
                     } else {
                         c64::new(0.0, 0.0)
                     };
-                    let ua = lr.u.col(a);
-                    let yb = &y[b * self.n..(b + 1) * self.n];
-                    for i in 0..self.n {
+                    let ua = ut.col(a);
+                    let yb = &y[b * n..(b + 1) * n];
+                    for i in 0..n {
                         v += yb[i] * ua[i];
                     }
                     v
                 });
-                Some((y, cap.partial_piv_lu(), lr))
+                Some((y, cap.partial_piv_lu(), r))
             }
         };
         let apply = |x: &mut [c64]| {
             lu.solve_in_place(x);
-            if let Some((y, cap, lr)) = &wood {
-                let r = lr.rank();
-                let t = Mat::from_fn(r, 1, |q, _| {
-                    let uq = lr.u.col(q);
+            if let Some((y, cap, r)) = &wood {
+                let t = Mat::from_fn(*r, 1, |q, _| {
+                    let uq = ut.col(q);
                     let mut v = c64::new(0.0, 0.0);
                     for i in 0..x.len() {
                         v += x[i] * uq[i];
@@ -435,7 +461,7 @@ impl<'a> BandSolver<'a> {
                     v
                 });
                 let sv = cap.solve(&t);
-                for q in 0..r {
+                for q in 0..*r {
                     let yq = &y[q * x.len()..(q + 1) * x.len()];
                     let s = sv[(q, 0)];
                     for (xi, yi) in x.iter_mut().zip(yq) {
@@ -444,24 +470,25 @@ impl<'a> BandSolver<'a> {
                 }
             }
         };
-        let nz = self.norm_z(omega);
         let mut vals = vec![c64::new(0.0, 0.0); outputs.len() * inputs.len()];
-        let mut b = vec![c64::new(0.0, 0.0); self.n];
+        let mut b = std::mem::take(&mut w.b);
+        let mut xs = std::mem::take(&mut w.x);
         for (j, inp) in inputs.iter().enumerate() {
             b.fill(c64::new(0.0, 0.0));
-            b[inp.eq] = c64::new(1.0, 0.0);
-            w.x.copy_from_slice(&b);
-            apply(&mut w.x);
+            b[inp.eq] = c64::new(w.dsc[inp.eq], 0.0);
+            xs.copy_from_slice(&b);
+            apply(&mut xs);
             let mut berr = f64::INFINITY;
             for step in 0..3 {
-                self.residual(w, omega, &b);
+                self.residual(&w.zd, ut, &xs, &mut w.r, omega, &b, wood.is_some());
                 let rn =
                     w.r.iter()
                         .fold(0.0f64, |a, v| a.max(v.re.abs().max(v.im.abs())));
-                let xn =
-                    w.x.iter()
-                        .fold(0.0f64, |a, v| a.max(v.re.abs().max(v.im.abs())));
-                berr = rn / (nz * xn + 1.0);
+                let xn = xs
+                    .iter()
+                    .fold(0.0f64, |a, v| a.max(v.re.abs().max(v.im.abs())));
+                let bn = b[inp.eq].norm();
+                berr = rn / (nz * xn + bn);
                 if !berr.is_finite() {
                     break;
                 }
@@ -475,7 +502,7 @@ impl<'a> BandSolver<'a> {
                 }
                 let mut d = w.r.clone();
                 apply(&mut d);
-                for (xi, di) in w.x.iter_mut().zip(&d) {
+                for (xi, di) in xs.iter_mut().zip(&d) {
                     *xi += *di;
                 }
             }
@@ -489,10 +516,13 @@ impl<'a> BandSolver<'a> {
                 });
             }
             for (r, o) in outputs.iter().enumerate() {
-                vals[r * inputs.len() + j] = w.x[o.eq];
+                vals[r * inputs.len() + j] = xs[o.eq] * w.dsc[o.eq];
             }
         }
+        drop(wood);
         w.band = Some(lu.into_storage());
+        w.b = b;
+        w.x = xs;
         Ok(vals)
     }
     /// One frequency by the dense LU of Z (the Woodbury fallback).
