@@ -291,6 +291,37 @@ impl<T: BandScalar> GeneralBand<T> {
             }
         }
     }
+    /// [`GeneralBand::fill_symmetric`] from the lower diagonals `zd[d·n + j] = A[j+d, j]` (the
+    /// [`SymBand`] layout), with the wing's kd = 5 unrolled and no per-entry branches inside.
+    pub fn fill_symmetric_from(&mut self, zd: &[T]) {
+        assert_eq!(self.kl, self.ku, "a symmetric fill needs kl = ku");
+        let (n, kd) = (self.n, self.kl);
+        assert_eq!(zd.len(), (kd + 1) * n, "kd + 1 diagonals of length n");
+        if kd != 5 || n < 2 * kd + 1 {
+            return self.fill_symmetric(|d, j| zd[d * n + j]);
+        }
+        const KD: usize = 5;
+        const KV: usize = 2 * KD;
+        const LD: usize = 3 * KD + 1;
+        for (j, col) in self.data.chunks_exact_mut(LD).enumerate() {
+            col[..KD].fill(T::ZERO);
+            if (KD..n - KD).contains(&j) {
+                for d in 0..=KD {
+                    col[KV + d] = zd[d * n + j];
+                }
+                for d in 1..=KD {
+                    col[KV - d] = zd[d * n + j - d];
+                }
+            } else {
+                for d in 0..=KD {
+                    col[KV + d] = if j + d < n { zd[d * n + j] } else { T::ZERO };
+                }
+                for d in 1..=KD {
+                    col[KV - d] = if d <= j { zd[d * n + j - d] } else { T::ZERO };
+                }
+            }
+        }
+    }
     /// y = A x (the original band; not valid after [`GeneralBand::factor`]).
     pub fn mul_vec(&self, x: &[T], y: &mut [T]) {
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());

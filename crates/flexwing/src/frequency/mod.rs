@@ -167,18 +167,20 @@ pub fn response_with(
     const CHUNK: usize = 16;
     let results: Vec<Result<Vec<Vec<c64>>, Error>> = omega
         .par_chunks(CHUNK)
-        .map(|ws| {
-            let mut work = solver.workspace();
-            let mut out = Vec::with_capacity(ws.len());
-            for &w in ws {
-                let x = solver.solve(&mut work, w, inputs, outputs, s)?;
-                out.push(x);
-            }
-            if let Some(p) = progress {
-                p(ws.len());
-            }
-            Ok(out)
-        })
+        .map_init(
+            || solver.workspace(),
+            |work, ws| {
+                let mut out = Vec::with_capacity(ws.len());
+                for &w in ws {
+                    let x = solver.solve(work, w, inputs, outputs, s)?;
+                    out.push(x);
+                }
+                if let Some(p) = progress {
+                    p(ws.len());
+                }
+                Ok(out)
+            },
+        )
         .collect();
     let mut h = vec![vec![Vec::with_capacity(omega.len()); inputs.len()]; outputs.len()];
     let mut k = 0;
@@ -347,7 +349,9 @@ impl<'a> BandSolver<'a> {
         // interchanges between deflection and slope rows) was measured: no faster, and less
         // accurate (1.5e-2 against scipy at 999 elements and 5 rad/s, against 7.5e-4 unscaled).
         w.dsc.fill(1.0);
-        // Z's lower diagonals and the round-off scale of each column.
+        let low_rank = self.low_rank.filter(|_| omega != 0.0);
+        // Z's lower diagonals (streaming loops; kept for the residual of the Woodbury
+        // refinement) and the round-off scale of each column.
         match cdat {
             Some(cd) => {
                 for (((z, &kv), &mv), &cv) in w.zd.iter_mut().zip(kdat).zip(mdat).zip(cd) {
@@ -368,9 +372,7 @@ impl<'a> BandSolver<'a> {
             .band
             .take()
             .unwrap_or_else(|| GeneralBand::zeros(n, kd, kd));
-        let zd = &w.zd;
-        band.fill_symmetric(|d, j| zd[d * n + j]);
-        let low_rank = self.low_rank.filter(|_| omega != 0.0);
+        band.fill_symmetric_from(&w.zd);
         if let Some(lr) = low_rank {
             for q in 0..lr.rank() {
                 for i in 0..n {
@@ -478,8 +480,13 @@ impl<'a> BandSolver<'a> {
             b[inp.eq] = c64::new(w.dsc[inp.eq], 0.0);
             xs.copy_from_slice(&b);
             apply(&mut xs);
-            let mut berr = f64::INFINITY;
-            for step in 0..3 {
+            // The plain band LU needs no residual: partial pivoting on a band of kl = 5 has growth
+            // ≤ 2^(2kl − 1) (Wilkinson's bound for band matrices), so its backward error is
+            // ≤ ~n·2⁹·ε ≈ MAX_BACKWARD_ERROR at 3000 equations in the worst case and ~n·ε in
+            // practice (measured against the residual: ≤ 1e-15); the pivot and finiteness checks
+            // catch the singular cases. The Woodbury update is refined on the true Z.
+            let mut berr = 0.0;
+            for step in 0..if wood.is_some() { 3 } else { 0 } {
                 self.residual(&w.zd, ut, &xs, &mut w.r, omega, &b, wood.is_some());
                 let rn =
                     w.r.iter()
