@@ -326,13 +326,12 @@ impl<T: BandScalar> GeneralBand<T> {
     pub fn mul_vec(&self, x: &[T], y: &mut [T]) {
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
         y.fill(T::ZERO);
-        for j in 0..n {
-            let xj = x[j];
+        for (j, &xj) in x.iter().enumerate().take(n) {
             let i0 = j.saturating_sub(ku);
             let i1 = (j + kl).min(n - 1);
             let base = j * ld + kl + ku - j;
-            for i in i0..=i1 {
-                y[i] += self.data[base + i] * xj;
+            for (yi, a) in y[i0..=i1].iter_mut().zip(&self.data[base + i0..=base + i1]) {
+                *yi += *a * xj;
             }
         }
     }
@@ -402,6 +401,8 @@ impl<T: BandScalar> GeneralBand<T> {
             }
             ipiv[j] = j + p;
             let rel = if norms[j] > 0.0 { best / norms[j] } else { 0.0 };
+            // Negated on purpose: a NaN pivot ratio is refused too.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             if !(rel > PIVOT_TOL) {
                 return Err(BandLuError::Singular {
                     column: j,
@@ -505,8 +506,9 @@ impl<T: BandScalar> BandLu<T> {
             b[j] = xj;
             if xj != T::ZERO {
                 let i0 = j.saturating_sub(kv);
-                for i in i0..j {
-                    b[i] -= a.data[col + i - j] * xj;
+                let u = &a.data[col + i0 - j..col];
+                for (bi, ui) in b[i0..j].iter_mut().zip(u) {
+                    *bi -= *ui * xj;
                 }
             }
         }
@@ -536,7 +538,7 @@ impl SymBand {
         }
         for j in 0..n {
             let djj = l[j * w];
-            if !(djj > 0.0) || !djj.is_finite() {
+            if djj.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !djj.is_finite() {
                 return None;
             }
             let s = djj.sqrt();

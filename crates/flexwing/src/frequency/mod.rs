@@ -152,15 +152,16 @@ pub fn response_with(
         DampingOperator::Viscous(c) => (Some(c), 0.0),
         DampingOperator::Hysteretic { g } => (None, *g),
     };
-    if let Some(lr) = parts.and_then(|p| p.low_rank.as_ref()) {
-        if lr.rank() as f64 > WOODBURY_MAX_RANK_FRACTION * n as f64 {
-            s.check_dense("a direct frequency response with modal damping on most modes")?;
-            let dense = response_dense(s, &damping.to_dense(), inputs, outputs, omega)?;
-            if let Some(p) = progress {
-                p(omega.len());
-            }
-            return Ok(dense);
+    let high_rank = parts
+        .and_then(|p| p.low_rank.as_ref())
+        .is_some_and(|lr| lr.rank() as f64 > WOODBURY_MAX_RANK_FRACTION * n as f64);
+    if high_rank {
+        s.check_dense("a direct frequency response with modal damping on most modes")?;
+        let dense = response_dense(s, &damping.to_dense(), inputs, outputs, omega)?;
+        if let Some(p) = progress {
+            p(omega.len());
         }
+        return Ok(dense);
     }
     let solver = BandSolver::new(s, parts, g);
     // Chunks of frequencies per task: one band allocation per chunk, progress per chunk.
@@ -513,6 +514,8 @@ impl<'a> BandSolver<'a> {
                     *xi += *di;
                 }
             }
+            // Negated on purpose: a NaN backward error is refused too.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             if !(berr <= MAX_BACKWARD_ERROR) {
                 return Err(Error::Singular {
                     stage: stage(),

@@ -180,8 +180,8 @@ fn band_frf_refuses_an_exact_undamped_resonance() {
     let s = assemble(&model);
     let inp = channels::parse_inputs(&["tip.phi".into()], &s.dofs).unwrap();
     let out = channels::parse_outputs(&["tip.phi".into()], &s.dofs).unwrap();
-    let (k, m) = (40.0 / 0.8, 0.006 * 0.8 / 3.0);
-    let w = (k / m as f64).sqrt();
+    let (k, m): (f64, f64) = (40.0 / 0.8, 0.006 * 0.8 / 3.0);
+    let w = (k / m).sqrt();
     let err = frequency::response(&s, &DampingMatrix::Hysteretic { g: 0.0 }, &inp, &out, &[w])
         .unwrap_err();
     let text = err.to_string();
@@ -278,10 +278,10 @@ fn band_newmark_equals_dense_newmark() {
             for (r, yd) in dense.0.iter().enumerate() {
                 let peak = yd.iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 let (mut e, mut own) = (0.0f64, 0.0f64);
-                for k in 0..yd.len() {
-                    e = e.max((band.0[r][k] - yd[k]).abs() / peak);
-                    e = e.max((compat.0[r][k] - yd[k]).abs() / peak);
-                    own = own.max((dense3.0[r][k] / 3.0 - yd[k]).abs() / peak);
+                for (k, &ydk) in yd.iter().enumerate() {
+                    e = e.max((band.0[r][k] - ydk).abs() / peak);
+                    e = e.max((compat.0[r][k] - ydk).abs() / peak);
+                    own = own.max((dense3.0[r][k] / 3.0 - ydk).abs() / peak);
                 }
                 per.push(format!("{} {e:.1e} (dense's own {own:.1e})", out[r].label));
                 let tol = if out[r].quantity == flexwing::assembly::Quantity::Acc {
