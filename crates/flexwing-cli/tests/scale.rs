@@ -74,9 +74,11 @@ fn large_model_modes_use_lanczos_and_report_accuracy() {
     );
 }
 
-/// Physical-coordinate analyses of a large model are refused with the way out.
+/// Issue 11 §2: Newmark runs in physical coordinates on any model size (band M, K and C, band
+/// Cholesky of K_eff; it was refused above 3000 DoFs for want of a dense C), and `report` on a
+/// 2000-element wing takes the automatic modal switch and says so, on stderr and in the page.
 #[test]
-fn large_model_physical_analyses_are_refused_clearly() {
+fn large_model_newmark_runs_banded_and_report_switches_to_modal() {
     let o = run(&[
         "--set",
         "segment.1.elements=5000",
@@ -86,10 +88,30 @@ fn large_model_physical_analyses_are_refused_clearly() {
         "--input",
         "tip.v",
         "--signal",
-        "step",
+        "step:1",
         "--duration",
         "0.01",
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("--modes N"), "{}", stderr(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("by Newmark"), "{}", stdout(&o));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let o = run(&[
+        "--set",
+        "segment.1.elements=2000",
+        "report",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("modal superposition on the lowest 20 modes"),
+        "{}",
+        stderr(&o)
+    );
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(
+        page.contains("Modal superposition on the lowest 20 modes"),
+        "report text"
+    );
 }
