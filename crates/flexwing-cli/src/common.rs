@@ -93,8 +93,12 @@ pub const AUTO_SUPERPOSITION_MODES: usize = 20;
 pub struct Prepared {
     pub model: Model,
     pub structure: Structure,
-    /// The physical damping matrix; `None` for a large model (modal damping is used instead).
-    pub damping: Option<DampingMatrix>,
+    /// The dense physical damping matrix, built on first use (never for a large model, whose
+    /// analyses use modal damping; the band solvers take the structured C of
+    /// [`flexwing::assembly::damping_operator`] instead).
+    damping: std::sync::OnceLock<DampingMatrix>,
+    /// Above [`DIRECT_MAX_DOFS`]: analyses default to modal superposition.
+    large: bool,
     pub inputs: Vec<InputChannel>,
     pub outputs: Vec<OutputChannel>,
 }
@@ -106,7 +110,7 @@ impl Prepared {
     pub fn superposition_modes(&self, requested: Option<usize>) -> Result<Option<usize>, Error> {
         let n = match requested {
             Some(n) => n,
-            None if self.damping.is_none() => {
+            None if self.large => {
                 let n = AUTO_SUPERPOSITION_MODES.min(flexwing::modal::available(&self.structure));
                 eprintln!(
                     "note: {} DoFs: modal superposition on the lowest {n} modes (--modes N to choose)",
@@ -121,7 +125,7 @@ impl Prepared {
     }
     /// The physical viscous C of a small model.
     pub fn viscous(&self, analysis: &str) -> Result<&flexwing::faer::Mat<f64>, Error> {
-        match &self.damping {
+        match self.dense_damping()? {
             Some(d) => d.viscous(analysis),
             None => Err(flexwing::InputError::new(
                 "elements",
@@ -130,6 +134,17 @@ impl Prepared {
             .hint("use modal superposition: --modes N")
             .into()),
         }
+    }
+    /// The dense damping matrix of a small model (built once, on first use); `None` when large.
+    pub fn dense_damping(&self) -> Result<Option<&DampingMatrix>, Error> {
+        if self.large {
+            return Ok(None);
+        }
+        if let Some(d) = self.damping.get() {
+            return Ok(Some(d));
+        }
+        let d = damping_matrix(&self.structure, &self.model.damping)?;
+        Ok(Some(self.damping.get_or_init(|| d)))
     }
     /// A modal state space on `n` modes, damping Φ C Φᵀ from the damping description.
     pub fn modal_state_space(
@@ -163,15 +178,12 @@ pub fn prepare(
     let structure = assemble(&model);
     let inputs = channels::parse_inputs(inputs, &structure.dofs)?;
     let outputs = channels::parse_outputs(outputs, &structure.dofs)?;
-    let damping = if structure.len() <= DIRECT_MAX_DOFS {
-        Some(damping_matrix(&structure, &model.damping)?)
-    } else {
-        None
-    };
+    let large = structure.len() > DIRECT_MAX_DOFS;
     Ok(Prepared {
         model,
         structure,
-        damping,
+        damping: std::sync::OnceLock::new(),
+        large,
         inputs,
         outputs,
     })
