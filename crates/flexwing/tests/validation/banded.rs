@@ -131,13 +131,20 @@ fn band_frf_equals_dense_direct_solve() {
                 for i in 0..inp.len() {
                     for k in 0..omega.len() {
                         let (b, d, r) = (band.h[o][i][k], fwd[o][i][k], rev[o][i][k]);
-                        let diff = (b - d).norm() / d.norm();
-                        let own = (d - r).norm() / d.norm();
+                        // Relative to the response, or to 1e-9 of the largest response of this
+                        // output at this frequency where the exact value is 0 (the paper wing's
+                        // bending and torsion are uncoupled: tip force → twist is round-off).
+                        let big = (0..inp.len())
+                            .map(|q| fwd[o][q][k].norm())
+                            .fold(0.0, f64::max);
+                        let den = d.norm().max(1e-9 * big);
+                        let diff = (b - d).norm() / den;
+                        let own = (d - r).norm() / den;
                         plain = plain.max(diff);
                         spread = spread.max(own);
                         let p = dense_prev.h[o][i][k];
-                        prev = prev.max((b - p).norm() / p.norm());
-                        prev = prev.max((compat.h[o][i][k] - p).norm() / p.norm());
+                        prev = prev.max((b - p).norm() / den);
+                        prev = prev.max((compat.h[o][i][k] - p).norm() / den);
                     }
                 }
             }
