@@ -40,14 +40,20 @@ fn band_lu_factor_2997_dofs(bencher: divan::Bencher) {
     let (k, m) = (s.stiffness_band(), s.mass_band());
     let n = s.len();
     let w = 300.0;
-    bencher.bench(|| {
-        let mut z = GeneralBand::<faer::c64>::zeros(n, 5, 5);
-        z.fill_symmetric(|d, j| {
-            let (kv, mv) = (k.get(j + d, j), m.get(j + d, j));
-            faer::c64::new(kv - w * w * mv, 1e-4 * w * (kv + mv))
-        });
-        z.factor().unwrap()
-    });
+    let zd: Vec<faer::c64> = k
+        .lower_diagonals()
+        .iter()
+        .zip(m.lower_diagonals())
+        .map(|(&kv, &mv)| faer::c64::new(kv - w * w * mv, 1e-4 * w * (kv + mv)))
+        .collect();
+    // The storage is filled outside the timed region: the factorization alone.
+    bencher
+        .with_inputs(|| {
+            let mut z = GeneralBand::<faer::c64>::zeros(n, 5, 5);
+            z.fill_symmetric_from(&zd);
+            z
+        })
+        .bench_values(|z| z.factor().unwrap());
 }
 
 #[divan::bench(sample_count = 5, sample_size = 1)]
