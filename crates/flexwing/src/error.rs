@@ -85,6 +85,11 @@ pub enum Error {
     /// not ascending): the analysis failed, exit 1; nothing is written.
     #[error("{stage}: {detail}")]
     NonFinite { stage: String, detail: String },
+    /// A linear system of an analysis is singular to working precision or gave a non-finite
+    /// result (an undamped resonance hit exactly, for example): the stage is named, never a
+    /// silent inf/NaN.
+    #[error("{stage}: {detail}")]
+    Singular { stage: String, detail: String },
 }
 
 impl Error {
