@@ -521,6 +521,35 @@ fn finish(
         residuals.push(r / (knorm * phi.col(j).norm_l2()));
         omega.push(omega2_j.max(0.0).sqrt());
     }
+    // The solver's order is by its own eigenvalue; where the K Rayleigh quotient replaced it (the
+    // highest modes of a fine mesh or a penalty clamp) two neighbours can swap by round-off:
+    // restore ascending ω, moving every per-mode quantity with its mode.
+    if omega.windows(2).any(|w| w[1] < w[0]) {
+        let mut order: Vec<usize> = (0..kept).collect();
+        order.sort_by(|&a, &b| omega[a].total_cmp(&omega[b]));
+        let take = |v: &[f64]| -> Vec<f64> { order.iter().map(|&k| v[k]).collect() };
+        omega = take(&omega);
+        bf = take(&bf);
+        tf = take(&tf);
+        residuals = take(&residuals);
+        let inv = take(&inverse_residuals);
+        labels = order.iter().map(|&k| labels[k]).collect();
+        phi = Mat::from_fn(n, kept, |i, j| phi[(i, order[j])]);
+        return finish_named(phi, omega, bf, tf, labels, residuals, inv);
+    }
+    finish_named(phi, omega, bf, tf, labels, residuals, inverse_residuals)
+}
+
+/// The [`Modes`] of `finish`, named by family in frequency order.
+fn finish_named(
+    phi: Mat<f64>,
+    omega: Vec<f64>,
+    bf: Vec<f64>,
+    tf: Vec<f64>,
+    labels: Vec<ModeLabel>,
+    residuals: Vec<f64>,
+    inverse_residuals: Vec<f64>,
+) -> Modes {
     let names = family_names(&bf);
     Modes {
         omega_rad_s: omega,
