@@ -218,7 +218,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             let mut k = 0u64;
             let y = time::simulate_decoupled(&d, a.dt, hold, &u, &x0, || {
                 k += 1;
-                if k % 4096 == 0 {
+                if k.is_multiple_of(4096) {
                     bar.inc(4096);
                 }
             })?;

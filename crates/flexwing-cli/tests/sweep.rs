@@ -84,7 +84,7 @@ fn a_killed_sweep_resumes_without_redoing_points() {
     child.wait().unwrap();
     let before = rows(&csv).len();
     assert!(
-        before >= 9 && before < 120,
+        (9..120).contains(&before),
         "{before} rows before the resume"
     );
     let o = run(&args);

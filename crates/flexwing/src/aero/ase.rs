@@ -11,14 +11,17 @@
 //! β̈ + 2ζ_a ω_a β̇ + ω_a² β = ω_a² β_c
 //! ```
 //! with the strip integrals of `strip`: M_a = ρπ[b²P_vv + b³a(P_vφ + P_φv) + b⁴(⅛ + a²)P_φφ],
-//! C_nc = ρU[−πb²P_vφ + πb³(½ − a)P_φφ], D₁ = −P_vv + b(½ − a)P_vφ − b(a + ½)P_φv
-//! + b²(a + ½)(½ − a)P_φφ, D₀ = P_vφ + b(a + ½)P_φφ; g, γ the load vectors ∫(N_vᵀ + b(a + ½)N_φᵀ)
+//! C_nc = ρU[−πb²P_vφ + πb³(½ − a)P_φφ], D₁ = −P_vv + b(½ − a)P_vφ − b(a + ½)P_φv +
+//! b²(a + ½)(½ − a)P_φφ, D₀ = P_vφ + b(a + ½)P_φφ; g, γ the load vectors ∫(N_vᵀ + b(a + ½)N_φᵀ)
 //! over the flap and over the segment; F_β the flap's non-circulatory loads (`flap`) plus its
 //! inertial loads S_β β̈ (force) and −(I_β + d_h S_β) β̈ (torque) per unit span. In the
 //! frequency domain the circulatory part is exactly the strip operator of `strip` with C replaced
 //! by Jones' C.
 
 use faer::linalg::solvers::Solve;
+
+/// (∫N_vᵀ, ∫N_φᵀ, overlap length) of a flap on one segment.
+type FlapVectors = (Vec<f64>, Vec<f64>, f64);
 use faer::{Mat, MatRef};
 
 use super::flap::{JONES_KUSSNER, JONES_WAGNER, flap_coefficients, hinge_coefficients};
@@ -250,7 +253,7 @@ pub struct PlantBuilder<'a> {
     /// γ of each aerodynamic segment: ∫(N_vᵀ + b(a + ½)N_φᵀ) over the segment.
     gamma: Vec<Vec<f64>>,
     /// (∫N_vᵀ, ∫N_φᵀ) over flap f ∩ segment, per segment and flap; None where they do not overlap.
-    flap_vectors: Vec<Vec<Option<(Vec<f64>, Vec<f64>, f64)>>>,
+    flap_vectors: Vec<Vec<Option<FlapVectors>>>,
     root: (Vec<f64>, Vec<f64>),
 }
 

@@ -3,7 +3,7 @@
 //! Two paths, chosen by [`ModalOptions::path`]:
 //! - dense (small models, or many modes): the standard problem Lᵀ F L y = μ y with M = L Lᵀ and
 //!   the exact flexibility F = K⁻¹ computed by statics, μ = 1/ω² (all modes);
-//! - sparse ([`sparse`], [`lanczos`]): shift-invert Lanczos for the lowest modes, O(N) per step.
+//! - sparse (`sparse`, [`lanczos`]): shift-invert Lanczos for the lowest modes, O(N) per step.
 //!
 //! Both avoid factoring the assembled K, whose round-off grows like cond(K) ~ N⁴ (see
 //! [`accuracy`]), and both report for each mode the better of the two Rayleigh quotients.
@@ -250,20 +250,20 @@ pub fn solve_with(
     modes.dropped = filter.dropped;
     // Every pair the Lanczos path returns is checked in the original pencil: a backward error
     // ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) above this means the iteration went wrong, not round-off (~1e-16).
-    if matches!(path, SolverPath::Lanczos(_)) {
-        if let Some((i, r)) = modes
+    if matches!(path, SolverPath::Lanczos(_))
+        && let Some((i, r)) = modes
             .residuals
             .iter()
             .enumerate()
-            .find(|&(_, r)| !(*r <= MAX_BACKWARD_ERROR))
-        {
-            return Err(Error::NoConvergence {
-                what: format!(
-                    "Lanczos mode {}: residual ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) = {r:.1e} > {MAX_BACKWARD_ERROR:.0e}",
-                    i + 1
-                ),
-            });
-        }
+            // NaN fails too: not `r > MAX`.
+            .find(|&(_, r)| r.is_nan() || *r > MAX_BACKWARD_ERROR)
+    {
+        return Err(Error::NoConvergence {
+            what: format!(
+                "Lanczos mode {}: residual ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) = {r:.1e} > {MAX_BACKWARD_ERROR:.0e}",
+                i + 1
+            ),
+        });
     }
     modes.solver = path;
     modes.accuracy = accuracy::estimate(s, &modes);

@@ -101,10 +101,15 @@ impl ModalOptions {
     }
 }
 
+// One factor per solve, built once: the size difference of the variants does not matter.
+#[allow(clippy::large_enum_variant)]
 enum Factor {
     Llt(faer::sparse::linalg::solvers::Llt<usize, f64>),
     Lu(faer::sparse::linalg::solvers::Lu<usize, f64>),
 }
+
+/// (ω², M-orthonormal shapes, inverse residuals) of a set of modes.
+type Pairs = (Vec<f64>, Mat<f64>, Vec<f64>);
 
 /// (ω², M-orthonormal shapes, inverse residuals) of the lowest `count` wing modes.
 pub(super) fn pairs(
@@ -113,7 +118,7 @@ pub(super) fn pairs(
     opts: &ModalOptions,
     inverse: InverseOperator,
     filter: &mut super::PenaltyFilter,
-) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>), Error> {
+) -> Result<Pairs, Error> {
     let n = s.len();
     let sigma = opts.shift_rad2_s2;
     if inverse == InverseOperator::Statics && sigma != 0.0 {

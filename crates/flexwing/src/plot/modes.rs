@@ -17,10 +17,13 @@ pub const MAX_MODES: usize = 8;
 /// Points per element for the interpolated curves.
 const SUBDIV: usize = 12;
 
+/// (mode index, legend, curve points (x, value), bending panel?)
+type Curve = (usize, String, Vec<(f64, f64)>, bool);
+
 pub struct ModeShapes {
     title: String,
     /// (mode index, legend, curve points (x, value), bending panel?)
-    curves: Vec<(usize, String, Vec<(f64, f64)>, bool)>,
+    curves: Vec<Curve>,
     span_m: f64,
 }
 

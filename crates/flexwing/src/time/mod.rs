@@ -249,7 +249,7 @@ pub fn sample(signals: &[Signal], dt: f64, steps: usize) -> (Vec<f64>, Vec<Vec<f
 
 /// Runs a discrete system (from [`discretize`]) over sampled inputs `u[input][k]` from its
 /// state `x0` (for FOH that is ξ₀ = x₀ − Γ₂u₀; [`simulate`] takes care of it). Returns
-/// y[output][k]. Row-major kernels: (n² + n·m + p·n + p·m) multiply–adds a step.
+/// `y[output][k]`. Row-major kernels: (n² + n·m + p·n + p·m) multiply–adds a step.
 pub fn run_discrete(sd: &StateSpace, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>> {
     run_discrete_with(sd, u, x0, |_, _| {})
 }

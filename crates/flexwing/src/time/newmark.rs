@@ -69,7 +69,7 @@ pub struct NewmarkBandSetup<'a> {
     pub v0: Option<Vec<f64>>,
 }
 
-/// Integrates from the sampled inputs `u[input][k]`; returns y[output][k] and, for checks, the
+/// Integrates from the sampled inputs `u[input][k]`; returns `y[output][k]` and, for checks, the
 /// total mechanical energy ½q̇ᵀMq̇ + ½qᵀKq at every sample. A dense C within the band of M and K
 /// runs on the band path ([`run_with`]), any other on [`run_dense`].
 pub fn run(setup: &NewmarkSetup<'_>, u: &[Vec<f64>]) -> Result<(Vec<Vec<f64>>, Vec<f64>), Error> {

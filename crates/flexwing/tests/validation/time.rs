@@ -118,7 +118,7 @@ fn zoh_and_foh_converge_at_their_orders_on_a_true_sine() {
             amplitude: 1.0,
             phase_rad: 0.0,
         };
-        let (_, u) = time::sample(&[sine.clone()], dt, n);
+        let (_, u) = time::sample(std::slice::from_ref(&sine), dt, n);
         let y = time::simulate(&ss, dt, hold, &u, &[0.0, 0.0]).unwrap();
         // Reference: FOH at a 64× finer step, sampled at the coarse instants.
         let fine = dt / 64.0;
@@ -242,7 +242,7 @@ fn integrators_agree_on_the_paper_chirp() {
     };
     let run = |dt: f64| {
         let n = (10.0 / dt).round() as usize + 1;
-        let (_, u) = time::sample(&[chirp.clone()], dt, n);
+        let (_, u) = time::sample(std::slice::from_ref(&chirp), dt, n);
         let zoh = time::simulate(&ss, dt, Hold::Zoh, &u, &vec![0.0; ss.n_states()]).unwrap();
         let foh = time::simulate(&ss, dt, Hold::Foh, &u, &vec![0.0; ss.n_states()]).unwrap();
         let setup = newmark::NewmarkSetup {
