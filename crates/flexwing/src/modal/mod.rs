@@ -283,29 +283,11 @@ fn dense_pairs(
     filter: &mut PenaltyFilter,
 ) -> Result<(Vec<f64>, Mat<f64>), Error> {
     let n = s.len();
-    let m = s.mass();
-    let llt = m.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
-        matrix: "mass",
-        free_dofs: n,
-    })?;
-    let l = llt.L();
-    let mut fl = l.to_owned();
-    s.flexibility().solve_in_place(fl.as_mut());
-    let c = l.transpose() * &fl;
-    let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
-    let evd = c
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| Error::NoConvergence {
-            what: "symmetric eigensolver".into(),
-        })?;
-    // μ ascending → ω descending: walk from the end. Only the candidates we may report.
+    // Only the candidates we may report: the lowest count + (penalized DoFs) modes.
     let pen = s.dofs.penalized();
     let ncand = (count + pen.len()).min(n);
-    let mut y = Mat::<f64>::zeros(n, ncand);
-    for col in 0..ncand {
-        y.col_mut(col).copy_from(evd.U().col(n - 1 - col));
-    }
-    l.transpose().solve_upper_triangular_in_place(y.as_mut());
+    let (mu, y) = reduced_flexibility_eigen(s, ncand)?;
+    let m = s.mass();
     let my = m * &y;
     let kp = s.root_spring().unwrap_or(0.0);
     let mut cols = Vec::with_capacity(count);
@@ -313,7 +295,7 @@ fn dense_pairs(
         if cols.len() == count {
             break;
         }
-        let omega2 = 1.0 / evd.S()[n - 1 - col];
+        let omega2 = 1.0 / mu[col];
         if !pen.is_empty() {
             let phi = y.col(col);
             let t: f64 = phi.transpose() * my.col(col);
@@ -339,32 +321,10 @@ fn dense_pairs(
 pub fn all_modes(s: &Structure) -> Result<Modes, Error> {
     s.check_dense("the complete modal basis")?;
     let n = s.len();
-    let (mu, y) = reduced_flexibility_eigen(s)?;
-    // ω² per pair by the rule of `finish` (the inverse's 1/μ for low modes, the Rayleigh quotient
-    // with K for high ones, whose μ is round-off), then ascending in that value: ordering by μ
-    // alone would misplace the highest modes of a fine mesh.
-    let (ky, my) = (
-        s.stiffness_band().mul(y.as_ref()),
-        s.mass_band().mul(y.as_ref()),
-    );
-    let lowest = 1.0 / mu[n - 1];
-    let lmax = accuracy::lambda_max_bound(s);
-    let mut order: Vec<(f64, usize)> = (0..n)
-        .map(|k| {
-            let rq: f64 = (y.col(k).transpose() * ky.col(k)) / (y.col(k).transpose() * my.col(k));
-            (
-                if rq * rq > lowest * lmax {
-                    rq
-                } else {
-                    1.0 / mu[k]
-                },
-                k,
-            )
-        })
-        .collect();
-    order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let omega2: Vec<f64> = order.iter().map(|o| o.0).collect();
-    let phi = Mat::from_fn(n, n, |i, j| y[(i, order[j].1)]);
+    let (mu, phi) = reduced_flexibility_eigen(s, n)?;
+    // `finish` takes the better Rayleigh quotient per mode and restores ascending order where the
+    // highest modes' μ (round-off) misplaced them.
+    let omega2 = mu.iter().map(|m| 1.0 / m).collect();
     let mut modes = finish(s, omega2, phi, vec![f64::NAN; n]);
     check_spectrum(&modes)?;
     modes.accuracy = accuracy::estimate(s, &modes);
@@ -410,14 +370,17 @@ fn check_spectrum(modes: &Modes) -> Result<(), Error> {
     Ok(())
 }
 
-/// The eigenpairs (μ ascending, φ = L⁻ᵀy) of Lᵀ F L y = μ y, M = L Lᵀ, F = K⁻¹ by statics.
-fn reduced_flexibility_eigen(s: &Structure) -> Result<(Vec<f64>, Mat<f64>), Error> {
+/// The `count` largest eigenpairs (μ descending: the lowest modes first; φ = L⁻ᵀy) of
+/// Lᵀ F L y = μ y, M = L Lᵀ, F = K⁻¹ by statics. See [`dense_pairs`] for why this reduction.
+fn reduced_flexibility_eigen(s: &Structure, count: usize) -> Result<(Vec<f64>, Mat<f64>), Error> {
     let n = s.len();
-    let m = s.mass();
-    let llt = m.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
-        matrix: "mass",
-        free_dofs: n,
-    })?;
+    let llt = s
+        .mass()
+        .llt(Side::Lower)
+        .map_err(|_| Error::NotPositiveDefinite {
+            matrix: "mass",
+            free_dofs: n,
+        })?;
     let l = llt.L();
     let mut fl = l.to_owned();
     s.flexibility().solve_in_place(fl.as_mut());
@@ -428,9 +391,10 @@ fn reduced_flexibility_eigen(s: &Structure) -> Result<(Vec<f64>, Mat<f64>), Erro
         .map_err(|_| Error::NoConvergence {
             what: "symmetric eigensolver".into(),
         })?;
-    let mut y = evd.U().to_owned();
+    // μ ascending → ω descending: walk from the end.
+    let mut y = Mat::from_fn(n, count, |i, col| evd.U()[(i, n - 1 - col)]);
     l.transpose().solve_upper_triangular_in_place(y.as_mut());
-    let mu = (0..n).map(|k| evd.S()[k]).collect();
+    let mu = (0..count).map(|col| evd.S()[n - 1 - col]).collect();
     Ok((mu, y))
 }
 
