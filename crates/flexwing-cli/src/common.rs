@@ -172,9 +172,31 @@ pub struct Prepared {
     pub damping: Option<DampingMatrix>,
     pub inputs: Vec<InputChannel>,
     pub outputs: Vec<OutputChannel>,
+    /// The case file, for the file:line:column of errors found after loading.
+    pub case: Option<PathBuf>,
+}
+
+/// Gives a case-field error found after loading (`damping.kind` refused by an analysis) the
+/// case file and the line:column of the field, as the case reader does.
+pub fn locate_in_case(case: Option<&Path>, e: Error) -> Error {
+    match (e, case) {
+        (Error::Input(mut i), Some(path))
+            if i.file.is_none() && !i.field.is_empty() && !i.field.starts_with('-') =>
+        {
+            if let Ok(text) = std::fs::read_to_string(path) {
+                i.location = flexwing::model::case::locate(&text, &i.field);
+                i.file = Some(path.to_path_buf());
+            }
+            Error::Input(i)
+        }
+        (e, _) => e,
+    }
 }
 
 impl Prepared {
+    fn located<T>(&self, r: Result<T, Error>) -> Result<T, Error> {
+        r.map_err(|e| locate_in_case(self.case.as_deref(), e))
+    }
     /// The modes of a modal-superposition analysis: `--modes N` when given; for a model above
     /// [`DIRECT_MAX_DOFS`] the lowest [`AUTO_SUPERPOSITION_MODES`] (said on stderr); else none
     /// (the analysis runs in physical coordinates).
@@ -197,7 +219,7 @@ impl Prepared {
     /// The physical viscous C of a small model.
     pub fn viscous(&self, analysis: &str) -> Result<&flexwing::faer::Mat<f64>, Error> {
         match &self.damping {
-            Some(d) => d.viscous(analysis),
+            Some(d) => self.located(d.viscous(analysis)),
             None => Err(flexwing::InputError::new(
                 "elements",
                 format!("{analysis} in physical coordinates is limited to {DIRECT_MAX_DOFS} DoFs, this model has {}", self.structure.len()),
@@ -214,7 +236,11 @@ impl Prepared {
         analysis: &str,
     ) -> Result<(flexwing::statespace::StateSpace, flexwing::modal::Modes), Error> {
         let modes = flexwing::modal::solve(&self.structure, Some(n))?;
-        let cm = flexwing::statespace::modal_damping(&self.model.damping, &modes, analysis)?;
+        let cm = self.located(flexwing::statespace::modal_damping(
+            &self.model.damping,
+            &modes,
+            analysis,
+        ))?;
         let ss = flexwing::statespace::modal_form_with(
             &self.structure,
             &cm,
@@ -236,7 +262,11 @@ impl Prepared {
         match modes {
             Some(n) => {
                 let m = flexwing::modal::solve(&self.structure, Some(n))?;
-                let cm = flexwing::statespace::modal_damping(&self.model.damping, &m, analysis)?;
+                let cm = self.located(flexwing::statespace::modal_damping(
+                    &self.model.damping,
+                    &m,
+                    analysis,
+                ))?;
                 flexwing::statespace::decoupled_modal(
                     &self.structure,
                     &cm,
@@ -280,6 +310,7 @@ pub fn prepare(
         damping,
         inputs,
         outputs,
+        case: case.map(Path::to_path_buf),
     })
 }
 
@@ -346,7 +377,8 @@ pub fn plant_for(
         &model,
         &s,
         &m,
-        c.viscous("the aeroservoelastic plant")?,
+        c.viscous("the aeroservoelastic plant")
+            .map_err(|e| locate_in_case(case, e))?,
         speed,
         rho,
         &ins,

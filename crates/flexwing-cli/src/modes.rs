@@ -92,13 +92,46 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         plot::Format::for_flag(p, "--plot")?;
     }
     check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
-    let modal_opts = a.modal_options()?;
+    let mut modal_opts = a.modal_options()?;
     let model = load_model(a.case.as_deref())?;
     let s = opts.timed("assembly", || assemble(&model));
     let avail = modal::available(&s);
     let count = a
         .count
         .unwrap_or(if avail <= 60 { avail } else { 10.min(avail) });
+    // A shift is honoured by Lanczos only: the dense solver returns the lowest modes. Auto takes
+    // Lanczos when a shift is given; an explicit dense solver (or a model too small for
+    // Lanczos) is refused rather than the shift ignored.
+    let shifted = a.shift_hz > 0.0;
+    if shifted && matches!(modal_opts.path(&s, count), modal::SolverPath::Dense) {
+        if matches!(a.solver, SolverArg::Auto) && s.len() >= count + 3 {
+            modal_opts.solver = modal::Solver::Lanczos;
+        } else {
+            return Err(flexwing::InputError::new(
+                "--shift-hz",
+                format!(
+                    "the dense solver returns the lowest modes and cannot start at {} Hz{}",
+                    a.shift_hz,
+                    if matches!(a.solver, SolverArg::Dense) {
+                        String::new()
+                    } else {
+                        format!(
+                            " ({count} modes of {} DoFs are too many for Lanczos)",
+                            s.len()
+                        )
+                    }
+                ),
+            )
+            .hint("use --solver lanczos with fewer --count, or drop --shift-hz")
+            .into());
+        }
+    }
+    if shifted {
+        eprintln!(
+            "note: modes above {} Hz: mode numbers and names count from the shift (1B is the first bending mode above it), not from the full spectrum",
+            a.shift_hz
+        );
+    }
     let spin = if s.len() > 2000 {
         Some(crate::common::spinner(
             opts,
@@ -164,6 +197,8 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 "root_strain_fraction": d.root_strain_fraction,
             })).collect::<Vec<_>>(),
             "modes": list,
+            // Mode numbers and names count from this shift (Hz), not from the full spectrum.
+            "numbered_from_shift_hz": if shifted { json!(a.shift_hz) } else { serde_json::Value::Null },
         }))?;
     } else {
         outln!(
@@ -178,6 +213,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             modes.len(),
             modes.solver.describe()
         )?;
+        if shifted {
+            outln!(
+                "numbered from the shift: mode 1 is the first mode above {} Hz, 1B the first bending mode above it",
+                a.shift_hz
+            )?;
+        }
         outln!(
             "{:>5}  {:<5} {:<8} {:>12} {:>10} {:>8} {:>8} {:>9} {:>9}",
             "mode",

@@ -117,14 +117,46 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 )
             })?,
     };
-    let steps = (duration / a.dt).round() as usize + 1;
-    if steps > MAX_STEPS {
-        return Err(
-            InputError::new("--dt", format!("{steps} steps is more than {MAX_STEPS}"))
-                .hint("use a larger --dt or a shorter --duration")
-                .into(),
-        );
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(InputError::new(
+            "--signal",
+            format!("the signals end at {duration} s: nothing to simulate"),
+        )
+        .hint("give --duration SECONDS, or signals that end after t = 0")
+        .into());
     }
+    // The step count in f64 first: a cast of 1e20 saturates and the + 1 would wrap to 0 steps.
+    let steps_f = (duration / a.dt).round() + 1.0;
+    if !(steps_f <= MAX_STEPS as f64) {
+        return Err(InputError::new(
+            "--dt",
+            format!(
+                "{duration} s in steps of {} s is {steps_f:.4e} steps, more than {MAX_STEPS}",
+                a.dt
+            ),
+        )
+        .hint("use a larger --dt or a shorter --duration")
+        .into());
+    }
+    let steps = steps_f as usize;
+    for (s, text) in signals.iter().zip(&a.signals) {
+        s.check_window(a.dt, steps, "--signal")
+            .map_err(|e| match e {
+                Error::Input(mut i) => {
+                    i.message = format!("'{text}': {}", i.message);
+                    Error::Input(i)
+                }
+                e => e,
+            })?;
+    }
+    // What the run stores: t, u and y whole, and the CSV text of them.
+    flexwing::limits::check_memory(
+        "--dt",
+        "the time history",
+        steps as f64
+            * (1 + a.signals.len() + a.outputs.len().max(2)) as f64
+            * (8.0 + if a.csv.is_some() { 120.0 } else { 0.0 }),
+    )?;
     if let Some(speed) = a.speed {
         return simulate_plant(&a, opts, speed, &signals, steps, duration);
     }
@@ -142,6 +174,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             };
             let k: usize = k.parse().map_err(|_| bad())?;
             let amp: f64 = amp.parse().map_err(|_| bad())?;
+            if !amp.is_finite() {
+                return Err(InputError::new(
+                    "--initial-mode",
+                    format!("'{text}': the amplitude {amp} is not finite"),
+                )
+                .hint("give K:AMPLITUDE with a finite amplitude, e.g. 1:0.01")
+                .into());
+            }
             check_mode_count(k, &p.structure).map_err(|_| {
                 Error::from(InputError::new(
                     "--initial-mode",

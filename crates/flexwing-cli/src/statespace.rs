@@ -39,6 +39,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     }
     let p = prepare(a.case.as_deref(), &a.channels.inputs, &a.channels.outputs)?;
     let modes = p.superposition_modes(a.modes)?;
+    if a.static_correction && modes.is_none() {
+        return Err(InputError::new(
+            "--static-correction",
+            "needs modal coordinates: a physical-coordinate model has no truncated modes to correct",
+        )
+        .hint("add --modes N, or drop --static-correction")
+        .into());
+    }
     let ss = match a.discrete {
         // Exact mode by mode at any mesh and sample time (time::decoupled).
         Some(dt) => {

@@ -119,14 +119,39 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .iter()
         .map(|s| Axis::parse(s))
         .collect::<Result<Vec<_>, _>>()?;
+    if let Some((i, j)) = (0..axes.len())
+        .flat_map(|j| (0..j).map(move |i| (i, j)))
+        .find(|&(i, j)| axes[i].path == axes[j].path)
+    {
+        return Err(InputError::new(
+            "--set",
+            format!(
+                "'{}' is swept twice (--set number {} and {}): a point would have two values for it",
+                axes[j].path,
+                i + 1,
+                j + 1
+            ),
+        )
+        .hint("give each path once, with all its values (e.g. PATH=V1,V2,V3)")
+        .into());
+    }
     let shard = a
         .shard
         .as_deref()
         .map(Shard::parse)
         .transpose()?
         .unwrap_or(Shard::ALL);
-    if a.jobs == Some(0) {
-        return Err(InputError::new("--jobs", "must be at least 1").into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max_jobs = 4 * cores;
+    if let Some(j) = a.jobs
+        && !(1..=max_jobs).contains(&j)
+    {
+        return Err(InputError::new(
+            "--jobs",
+            format!("{j} worker threads: must be 1..={max_jobs} (4 × the {cores} cores)"),
+        )
+        .hint(format!("use --jobs {cores}, or omit it for one per core"))
+        .into());
     }
     let design = match a.sample {
         SampleArg::Grid => Design::Grid,
@@ -161,6 +186,7 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
     })?;
     let (table, text) = overrides::case_table(a.case.as_deref())?;
     let fingerprint = fingerprint(&text, &axes, &analysis, design, shard);
+    flexwing::sweep::count(&axes, design)?;
     let pts = points(&axes, design);
     let at = |p: &[f64]| -> Vec<Override> {
         axes.iter()
@@ -212,9 +238,7 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .collect();
     let resumed = (0..pts.len()).filter(|&p| shard.owns(p)).count() - todo.len();
     let journal = Mutex::new(journal);
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = a.jobs.unwrap_or(cores);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()

@@ -28,6 +28,7 @@ pub mod element;
 pub mod error;
 pub mod frequency;
 pub mod io;
+pub mod limits;
 pub mod modal;
 pub mod model;
 pub mod plot;

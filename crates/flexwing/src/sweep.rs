@@ -64,6 +64,13 @@ impl Axis {
                     .ok()
                     .filter(|&n| n >= 1)
                     .ok_or_else(|| err(format!("'{}' is not a count ≥ 1", n.trim())))?;
+                if !(n as f64 * 8.0 <= crate::limits::limit_bytes()) {
+                    return Err(err(format!(
+                        "{n} values need about {} of memory, more than the {} available",
+                        crate::limits::human(n as f64 * 8.0),
+                        crate::limits::human(crate::limits::limit_bytes())
+                    )));
+                }
                 if log && (a <= 0.0 || b <= 0.0) {
                     return Err(err("a log axis needs positive bounds".into()));
                 }
@@ -107,6 +114,42 @@ pub enum Design {
     Random { count: usize, seed: u64 },
     LatinHypercube { count: usize, seed: u64 },
 }
+
+/// The number of points of a design, refused (never wrapped) when the grid's product of axis
+/// lengths overflows, and when storing the points would exceed the memory limit
+/// ([`crate::limits`]).
+pub fn count(axes: &[Axis], design: Design) -> Result<usize, InputError> {
+    let (n, field) = match design {
+        Design::Grid => (
+            axes.iter()
+                .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+                .ok_or_else(|| {
+                    let sizes: Vec<String> =
+                        axes.iter().map(|a| a.values.len().to_string()).collect();
+                    InputError::new(
+                        "--set",
+                        format!(
+                            "the grid has {} points, more than can be counted",
+                            sizes.join(" × ")
+                        ),
+                    )
+                    .hint("fewer values per axis, or --sample lhs --samples N")
+                })?,
+            "--set",
+        ),
+        Design::Random { count, .. } | Design::LatinHypercube { count, .. } => (count, "--samples"),
+    };
+    let bytes = n as f64 * (48.0 + BYTES_PER_POINT_PER_AXIS * (axes.len() as f64 + 1.0));
+    crate::limits::check_memory(field, &format!("a design of {n} points"), bytes).map_err(|e| {
+        match e {
+            Error::Input(i) => *i,
+            e => InputError::new(field, e.to_string()),
+        }
+    })?;
+    Ok(n)
+}
+
+use crate::limits::BYTES_PER_POINT_PER_AXIS;
 
 /// The points of a design: one value per axis, in design order.
 pub fn points(axes: &[Axis], design: Design) -> Vec<Vec<f64>> {

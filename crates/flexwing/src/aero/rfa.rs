@@ -32,10 +32,28 @@ pub struct RogerFit {
 
 /// Fits the aerodynamic operator over reduced frequencies `ks` with lag roots `lags`.
 pub fn fit(aero: &AeroModel, ks: &[f64], lags: &[f64]) -> Result<RogerFit, Error> {
-    if lags.iter().any(|b| !(*b > 0.0 && b.is_finite())) {
-        return Err(
-            InputError::new("--lags", format!("lag roots must be > 0, got {lags:?}")).into(),
-        );
+    if let Some(b) = lags.iter().find(|b| !(**b > 0.0 && b.is_finite())) {
+        return Err(InputError::new(
+            "--lags",
+            format!("lag roots must be finite and > 0, got {b}"),
+        )
+        .hint("e.g. --lags 0.1,0.3,0.6,1.0")
+        .into());
+    }
+    // Two equal lags give two equal columns: the least-squares fit is singular.
+    for (i, b) in lags.iter().enumerate() {
+        if let Some(j) = lags[..i].iter().position(|c| c == b) {
+            return Err(InputError::new(
+                "--lags",
+                format!(
+                    "lag {b} is given twice (numbers {} and {}): the fit would be singular",
+                    j + 1,
+                    i + 1
+                ),
+            )
+            .hint("give distinct lag roots, e.g. --lags 0.1,0.3,0.6,1.0")
+            .into());
+        }
     }
     let n = aero.dim();
     let nc = 3 + lags.len();

@@ -236,6 +236,14 @@ pub fn solve_with(
     let mut filter = PenaltyFilter::default();
     let (omega2, phi, inverse_residuals) = match path {
         SolverPath::Dense => {
+            if opts.shift_rad2_s2 != 0.0 {
+                return Err(InputError::new(
+                    "--shift-hz",
+                    "the dense solver returns the lowest modes and cannot honour a shift",
+                )
+                .hint("use --solver lanczos, or drop --shift-hz")
+                .into());
+            }
             s.check_dense("the dense eigensolver")?;
             let (w, p) = dense_pairs(s, count, &mut filter)?;
             let r = vec![f64::NAN; w.len()];

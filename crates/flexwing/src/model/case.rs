@@ -276,6 +276,28 @@ impl Case {
     /// Deserializes an already parsed (and possibly edited) table; `text` is the original source
     /// used to point at line:column.
     pub fn from_table(table: toml::Table, text: &str, file: Option<&Path>) -> Result<Case, Error> {
+        // serde's deny_unknown_fields does not reach the field-less variants of a tagged enum
+        // (`[support] kind = "clamped"`, `[damping] kind = "none"`): refuse their extra keys here.
+        for (section, bare) in [("support", "clamped"), ("damping", "none")] {
+            let Some(toml::Value::Table(t)) = table.get(section) else {
+                continue;
+            };
+            let kind = t.get("kind").and_then(toml::Value::as_str);
+            if kind != Some(bare) {
+                continue;
+            }
+            if let Some(key) = t.keys().find(|k| *k != "kind") {
+                let path = format!("{section}.{key}");
+                let mut err = InputError::new(
+                    path.clone(),
+                    format!("unknown field `{key}`: kind = \"{bare}\" takes no other key"),
+                )
+                .hint(format!("remove `{key}`, or choose the kind it belongs to"));
+                err.file = file.map(Path::to_path_buf);
+                err.location = locate(text, &path);
+                return Err(err.into());
+            }
+        }
         let de = toml::Value::Table(table);
         serde_path_to_error::deserialize::<_, Case>(de).map_err(|e| {
             let path = clean_path(&e.path().to_string());

@@ -243,6 +243,20 @@ impl Model {
         for (i, s) in case.segments.iter().enumerate() {
             segments.push(validate_segment(s, &format!("segment[{i}]"))?);
         }
+        // The memory the whole model will need, before any of it is allocated.
+        let total: f64 = segments.iter().map(|s| s.elements as f64).sum();
+        let largest = (0..segments.len())
+            .max_by_key(|&i| segments[i].elements)
+            .unwrap_or(0);
+        crate::limits::check_memory(
+            &format!("segment[{largest}].elements"),
+            &format!("a model of {total} elements"),
+            total * crate::limits::BYTES_PER_ELEMENT,
+        )
+        .map_err(|e| match e {
+            Error::Input(i) => *i,
+            e => InputError::new("elements", e.to_string()),
+        })?;
         let mut elements = Vec::new();
         let mut node_x_m = vec![0.0];
         for (si, s) in segments.iter().enumerate() {

@@ -154,6 +154,44 @@ impl Signal {
         }
     }
 
+    /// Refuses a signal that is zero at every sample of a run of `steps` samples `dt` apart
+    /// (t = 0, dt, …): a window that is empty, ends before t = 0, starts after the run, or is
+    /// too short to hold a sample (a pulse) or two (a chirp, a 1-cos pulse, a file). `flag` names the option in the error.
+    pub fn check_window(&self, dt: f64, steps: usize, flag: &str) -> Result<(), Error> {
+        let end_run = dt * steps.saturating_sub(1) as f64;
+        // [start, end] (closed) or [start, end) for the impulse, in seconds.
+        let (start, end, what) = match self {
+            Signal::Chirp { t_s, .. } | Signal::LogChirp { t_s, .. } => (0.0, *t_s, "chirp"),
+            Signal::Impulse { width_s, t0_s, .. } => (*t0_s, t0_s + width_s.unwrap_or(dt), "pulse"),
+            Signal::OneMinusCos {
+                duration_s, t0_s, ..
+            } => (*t0_s, t0_s + duration_s, "1-cos pulse"),
+            Signal::Samples { t_s, .. } => (t_s[0], t_s[t_s.len() - 1], "signal file"),
+            Signal::Sine { .. } | Signal::Step { .. } => return Ok(()),
+        };
+        // The first sample at or after the start, and whether it is inside the window.
+        let k = (start / dt).ceil().max(0.0);
+        let first = k * dt;
+        // A pulse needs one sample in [start, end); a chirp, 1-cos or file two in [start, end]
+        // (one sample of a chirp is its zero at t = 0).
+        let inside = if matches!(self, Signal::Impulse { .. }) {
+            first < end - 1e-9 * (end - start)
+        } else {
+            first + dt <= end + 1e-9 * dt
+        };
+        if end <= start || !inside || first > end_run {
+            return Err(InputError::new(
+                flag,
+                format!(
+                    "the {what}'s window [{start}, {end}] s holds no sample of the run (t = 0 to {end_run} s in steps of {dt} s)"
+                ),
+            )
+            .hint("move the window into the run, widen it to at least one --dt, or lengthen --duration")
+            .into());
+        }
+        Ok(())
+    }
+
     /// Parses the grammar in the module doc. `flag` names the option in errors.
     pub fn parse(text: &str, flag: &str) -> Result<Signal, Error> {
         let bad = |msg: String| -> Error {
@@ -275,16 +313,48 @@ impl Signal {
     }
 }
 
-/// Reads a two-column CSV (time s, value), with or without a header line.
+/// The largest signal file read (bytes): 256 MiB, some 10 million samples.
+pub const MAX_SIGNAL_FILE_BYTES: u64 = 256 << 20;
+
+/// Reads a two-column CSV (time s, value), with or without a header line (a first line whose
+/// fields are all text). A regular file of at most [`MAX_SIGNAL_FILE_BYTES`].
 pub fn read_samples(path: &Path) -> Result<Signal, Error> {
     let file_err =
         |field: String, msg: String| -> Error { InputError::new(field, msg).in_file(path).into() };
+    // Only a regular file of bounded size: /dev/zero, a FIFO or a terminal would be read
+    // without end (or without a bound on memory).
+    let meta = std::fs::metadata(path)
+        .map_err(|e| file_err(String::new(), format!("cannot read signal file: {e}")))?;
+    if !meta.is_file() {
+        return Err(InputError::new(
+            "",
+            "a signal file must be a regular file, not a device, FIFO or directory",
+        )
+        .in_file(path)
+        .hint("save the samples to a file first")
+        .into());
+    }
+    if meta.len() > MAX_SIGNAL_FILE_BYTES {
+        return Err(InputError::new(
+            "",
+            format!(
+                "the signal file has {} bytes, more than the limit of {} MiB",
+                meta.len(),
+                MAX_SIGNAL_FILE_BYTES >> 20
+            ),
+        )
+        .in_file(path)
+        .hint("resample the signal coarser, or split the run")
+        .into());
+    }
+    let file = std::fs::File::open(path)
+        .map_err(|e| file_err(String::new(), format!("cannot read signal file: {e}")))?;
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
-        .from_path(path)
-        .map_err(|e| file_err(String::new(), format!("cannot read signal file: {e}")))?;
+        .flexible(true)
+        .from_reader(std::io::Read::take(file, MAX_SIGNAL_FILE_BYTES + 1));
     let (mut t, mut v) = (Vec::new(), Vec::new());
     for (i, rec) in rdr.records().enumerate() {
         let line = i + 1;
@@ -311,15 +381,32 @@ pub fn read_samples(path: &Path) -> Result<Signal, Error> {
                 t.push(a);
                 v.push(b);
             }
-            _ if line == 1 && t.is_empty() => continue, // a header
-            _ => {
-                return Err(file_err(
-                    format!("line {line}"),
-                    format!(
-                        "non-numeric or non-finite cell in '{},{}'",
-                        &rec[0], &rec[1]
-                    ),
-                ));
+            // A header: a first row of text only (no field is a number).
+            _ if line == 1 && t.is_empty() && rec.iter().all(|c| c.parse::<f64>().is_err()) => {
+                continue;
+            }
+            (a, _) => {
+                let col = if a.as_ref().is_ok_and(|x| x.is_finite()) {
+                    2
+                } else {
+                    1
+                };
+                let line = rec.position().map_or(line, |p| p.line() as usize);
+                return Err(InputError {
+                    location: Some((line, col)),
+                    ..InputError::new(
+                        if col == 1 { "time_s" } else { "value" },
+                        format!(
+                            "'{}' is not a finite number (row '{},{}')",
+                            &rec[col - 1],
+                            &rec[0],
+                            &rec[1]
+                        ),
+                    )
+                }
+                .in_file(path)
+                .hint("two numeric columns, time_s,value; only a first line of text is a header")
+                .into());
             }
         }
     }
