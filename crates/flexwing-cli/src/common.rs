@@ -352,6 +352,7 @@ pub fn plant_for(
             "--speed",
             format!("speed must be > 0 m/s, got {speed}"),
         )
+        .hint("a finite flight speed, e.g. --speed 100")
         .into());
     }
     let rho = crate::ase::density(density, None, model.flight.map(|f| f.density_kg_m3))?;

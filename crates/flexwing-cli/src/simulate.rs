@@ -83,7 +83,9 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     check_named_outputs(&[("--csv", &a.csv), ("--plot", &a.plot)], opts)?;
     if !(a.dt > 0.0 && a.dt.is_finite()) {
         return Err(
-            InputError::new("--dt", format!("time step must be > 0 s, got {}", a.dt)).into(),
+            InputError::new("--dt", format!("time step must be > 0 s, got {}", a.dt))
+                .hint("a finite step, e.g. --dt 1e-3")
+                .into(),
         );
     }
     if a.signals.len() != a.inputs.len() {
@@ -102,7 +104,11 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     let duration = match a.duration {
         Some(d) if d > 0.0 && d.is_finite() => d,
         Some(d) => {
-            return Err(InputError::new("--duration", format!("must be > 0 s, got {d}")).into());
+            return Err(
+                InputError::new("--duration", format!("must be > 0 s, got {d}"))
+                    .hint("a finite duration, e.g. --duration 10")
+                    .into(),
+            );
         }
         None => signals
             .iter()

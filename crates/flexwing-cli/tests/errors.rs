@@ -207,7 +207,7 @@ fn every_row_of_the_bad_input_table() {
             "--csv",
             "OUT",
         ],
-        &["damping.kind"],
+        &["case.toml:9:", "damping.kind"],
     );
     let gtext = std::fs::read_to_string(&goland).unwrap();
     for (from, to, field) in [

@@ -73,7 +73,7 @@ pub fn check_memory(field: &str, what: &str, bytes: f64) -> Result<(), Error> {
                 human(limit)
             ),
         )
-        .hint("make it smaller (FLEXWING_MEMORY_LIMIT_MIB sets the limit)")
+        .hint("make it smaller, or set FLEXWING_MEMORY_LIMIT_MIB if the memory is there")
         .into());
     }
     Ok(())

@@ -246,7 +246,7 @@ impl Model {
         // The memory the whole model will need, before any of it is allocated.
         let total: f64 = segments.iter().map(|s| s.elements as f64).sum();
         let largest = (0..segments.len())
-            .max_by_key(|&i| segments[i].elements)
+            .max_by_key(|&i| (segments[i].elements, std::cmp::Reverse(i)))
             .unwrap_or(0);
         crate::limits::check_memory(
             &format!("segment[{largest}].elements"),

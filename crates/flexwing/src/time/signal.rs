@@ -397,7 +397,7 @@ pub fn read_samples(path: &Path) -> Result<Signal, Error> {
                     ..InputError::new(
                         if col == 1 { "time_s" } else { "value" },
                         format!(
-                            "'{}' is not a finite number (row '{},{}')",
+                            "non-numeric or non-finite cell '{}' in '{},{}'",
                             &rec[col - 1],
                             &rec[0],
                             &rec[1]
