@@ -133,7 +133,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     }
     // The step count in f64 first: a cast of 1e20 saturates and the + 1 would wrap to 0 steps.
     let steps_f = (duration / a.dt).round() + 1.0;
-    if !(steps_f <= MAX_STEPS as f64) {
+    if steps_f.is_nan() || steps_f > MAX_STEPS as f64 {
         return Err(InputError::new(
             "--dt",
             format!(
@@ -189,10 +189,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 .into());
             }
             check_mode_count(k, &p.structure).map_err(|_| {
-                Error::from(InputError::new(
-                    "--initial-mode",
-                    format!("mode {k} does not exist"),
-                ))
+                Error::from(
+                    InputError::new("--initial-mode", format!("mode {k} does not exist"))
+                        .hint(format!("use a mode 1..={}", modal::available(&p.structure))),
+                )
             })?;
             Some((k, amp))
         }

@@ -64,7 +64,7 @@ pub fn human(bytes: f64) -> String {
 /// case field that sets the size.
 pub fn check_memory(field: &str, what: &str, bytes: f64) -> Result<(), Error> {
     let limit = limit_bytes();
-    if !(bytes <= limit) {
+    if bytes.is_nan() || bytes > limit {
         return Err(InputError::new(
             field,
             format!(

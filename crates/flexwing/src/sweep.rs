@@ -64,7 +64,7 @@ impl Axis {
                     .ok()
                     .filter(|&n| n >= 1)
                     .ok_or_else(|| err(format!("'{}' is not a count ≥ 1", n.trim())))?;
-                if !(n as f64 * 8.0 <= crate::limits::limit_bytes()) {
+                if n as f64 * 8.0 > crate::limits::limit_bytes() {
                     return Err(err(format!(
                         "{n} values need about {} of memory, more than the {} available",
                         crate::limits::human(n as f64 * 8.0),
