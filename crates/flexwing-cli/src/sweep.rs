@@ -21,9 +21,9 @@ pub struct Args {
     /// modes: frequencies reported per point.
     #[arg(long, default_value_t = 6)]
     count: usize,
-    /// flutter: structural modes in the p-k analysis.
-    #[arg(long, default_value_t = 10)]
-    modes: usize,
+    /// flutter: structural modes in the p-k analysis [default: 10, or all if fewer].
+    #[arg(long)]
+    modes: Option<usize>,
     /// Design: the full grid of the --set axes, or --samples random / Latin-hypercube points
     /// over each axis's [min, max].
     #[arg(long, value_enum, default_value_t = SampleArg::Grid)]
@@ -166,7 +166,9 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
     };
     let analysis = match a.analysis {
         AnalysisArg::Modes => Analysis::Modes { count: a.count },
-        AnalysisArg::Flutter => Analysis::Flutter { modes: a.modes },
+        AnalysisArg::Flutter => Analysis::Flutter {
+            modes: a.modes.unwrap_or(10),
+        },
     };
     if flexwing::io::atomic::is_stdout(&a.csv) {
         return Err(InputError::new(
@@ -203,6 +205,10 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .first()
         .ok_or_else(|| InputError::new("--samples", "the design has no points"))?;
     let probe = overrides::model_from_table(&table, &text, a.case.as_deref(), &at(first))?;
+    // An explicit --modes the model cannot give is refused, not silently clamped.
+    if let (AnalysisArg::Flutter, Some(n)) = (a.analysis, a.modes) {
+        crate::common::check_mode_count(n, &flexwing::assembly::assemble(&probe))?;
+    }
     let first_values = analysis.evaluate(&probe)?;
     let mut header = vec!["point".to_string()];
     header.extend(axes.iter().map(|ax| ax.path.clone()));

@@ -538,3 +538,28 @@ fn an_analysis_refusing_a_case_field_names_its_file_and_line() {
         &["case.toml:9:", "damping.kind"],
     );
 }
+
+#[test]
+fn an_explicit_flutter_mode_count_is_checked() {
+    // It was clamped to the 60 DoFs of the Goland wing in silence (and ran a 60-mode p-k).
+    row(
+        48,
+        None,
+        &[
+            "--set=segment.1.m=1:2:3",
+            "sweep",
+            &example("goland_wing.toml"),
+            "--analysis",
+            "flutter",
+            "--modes",
+            "1000",
+            "--csv",
+            "OUT",
+        ],
+        &[
+            "--modes",
+            "1000 modes requested, the model has 60 free DoFs",
+            "1..=60",
+        ],
+    );
+}
