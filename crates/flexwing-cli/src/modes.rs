@@ -31,7 +31,9 @@ pub struct Args {
     /// (sparse Cholesky/LU of K − σM) or auto (statics when σ = 0).
     #[arg(long, value_enum, default_value_t = InverseArg::Auto)]
     inverse: InverseArg,
-    /// Lanczos shift as a frequency (Hz): returns the lowest modes above it (a sparse LU of K − σM).
+    /// Lanczos shift as a frequency (Hz): returns the lowest modes above it (a sparse LU of K − σM),
+    /// numbered and named from the shift (1B = the first bending mode above it); auto takes
+    /// Lanczos, --solver dense is refused.
     #[arg(long, value_name = "HZ", default_value_t = 0.0)]
     shift_hz: f64,
     /// Lanczos convergence: relative residual of each pair in the inverse problem.
