@@ -21,9 +21,9 @@ pub struct Args {
     /// modes: frequencies reported per point.
     #[arg(long, default_value_t = 6)]
     count: usize,
-    /// flutter: structural modes in the p-k analysis.
-    #[arg(long, default_value_t = 10)]
-    modes: usize,
+    /// flutter: structural modes in the p-k analysis [default: 10, or all if fewer].
+    #[arg(long)]
+    modes: Option<usize>,
     /// Design: the full grid of the --set axes, or --samples random / Latin-hypercube points
     /// over each axis's [min, max].
     #[arg(long, value_enum, default_value_t = SampleArg::Grid)]
@@ -119,14 +119,39 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .iter()
         .map(|s| Axis::parse(s))
         .collect::<Result<Vec<_>, _>>()?;
+    if let Some((i, j)) = (0..axes.len())
+        .flat_map(|j| (0..j).map(move |i| (i, j)))
+        .find(|&(i, j)| axes[i].path == axes[j].path)
+    {
+        return Err(InputError::new(
+            "--set",
+            format!(
+                "'{}' is swept twice (--set number {} and {}): a point would have two values for it",
+                axes[j].path,
+                i + 1,
+                j + 1
+            ),
+        )
+        .hint("give each path once, with all its values (e.g. PATH=V1,V2,V3)")
+        .into());
+    }
     let shard = a
         .shard
         .as_deref()
         .map(Shard::parse)
         .transpose()?
         .unwrap_or(Shard::ALL);
-    if a.jobs == Some(0) {
-        return Err(InputError::new("--jobs", "must be at least 1").into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max_jobs = 4 * cores;
+    if let Some(j) = a.jobs
+        && !(1..=max_jobs).contains(&j)
+    {
+        return Err(InputError::new(
+            "--jobs",
+            format!("{j} worker threads: must be 1..={max_jobs} (4 × the {cores} cores)"),
+        )
+        .hint(format!("use --jobs {cores}, or omit it for one per core"))
+        .into());
     }
     let design = match a.sample {
         SampleArg::Grid => Design::Grid,
@@ -141,7 +166,9 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
     };
     let analysis = match a.analysis {
         AnalysisArg::Modes => Analysis::Modes { count: a.count },
-        AnalysisArg::Flutter => Analysis::Flutter { modes: a.modes },
+        AnalysisArg::Flutter => Analysis::Flutter {
+            modes: a.modes.unwrap_or(10),
+        },
     };
     if flexwing::io::atomic::is_stdout(&a.csv) {
         return Err(InputError::new(
@@ -161,6 +188,7 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
     })?;
     let (table, text) = overrides::case_table(a.case.as_deref())?;
     let fingerprint = fingerprint(&text, &axes, &analysis, design, shard);
+    flexwing::sweep::count(&axes, design)?;
     let pts = points(&axes, design);
     let at = |p: &[f64]| -> Vec<Override> {
         axes.iter()
@@ -177,6 +205,10 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .first()
         .ok_or_else(|| InputError::new("--samples", "the design has no points"))?;
     let probe = overrides::model_from_table(&table, &text, a.case.as_deref(), &at(first))?;
+    // An explicit --modes the model cannot give is refused, not silently clamped.
+    if let (AnalysisArg::Flutter, Some(n)) = (a.analysis, a.modes) {
+        crate::common::check_mode_count(n, &flexwing::assembly::assemble(&probe))?;
+    }
     let first_values = analysis.evaluate(&probe)?;
     let mut header = vec!["point".to_string()];
     header.extend(axes.iter().map(|ax| ax.path.clone()));
@@ -212,9 +244,7 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .collect();
     let resumed = (0..pts.len()).filter(|&p| shard.owns(p)).count() - todo.len();
     let journal = Mutex::new(journal);
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = a.jobs.unwrap_or(cores);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
