@@ -7,8 +7,8 @@
 //! φ inside each element, i.e. it lies in the Hermite/linear element space, so this is exactly the
 //! finite-element solution K⁻¹f — in exact arithmetic. In floating point it is far better: its sums
 //! lose ~ε per element, while any factorization of the assembled K carries a backward error
-//! ~ε‖K‖ that, relative to the lowest eigenvalues, grows like cond(K) ~ N⁴ (DEPENDENCIES.md,
-//! gotcha 5: at 10⁶ elements the Cholesky of K fails). O(N) per right-hand side; nothing stored of
+//! ~ε‖K‖ that, relative to the lowest eigenvalues, grows like cond(K) ~ N⁴ (measured
+//! here: at 10⁶ elements the Cholesky of K meets a non-positive pivot; docs/performance.md). O(N) per right-hand side; nothing stored of
 //! its own (a view of the structure's mesh runs and DoF map).
 //!
 //! With the paper's penalty clamp the root node sits on three springs k_p (v, θ, φ); its motion is

@@ -2,7 +2,7 @@
 //!
 //! A fine mesh's physical state matrix A = [0, I; −M⁻¹K, −M⁻¹C] is stiff (ω_max/ω₁ ~ 10⁵ at
 //! 100 elements) and far from normal (‖A‖₁ ~ 10¹²): one exponential of it by scaling and squaring
-//! loses the low modes (DEPENDENCIES.md gotcha 10). flexwing's viscous damping is classical, so
+//! loses the low modes (measured at 100 elements: the chirp response off by a factor 2). flexwing's viscous damping is classical, so
 //! the structure is a set of independent oscillators (see [`Decoupled`]):
 //!
 //! ```text

@@ -5,8 +5,8 @@ a 0-25 Hz chirp through both discrete systems.
 Usage: check_discretization.py CONTINUOUS.npz DISCRETE.npz METHOD TOL_AB TOL_CHIRP
        check_discretization.py --modal MATRICES.npz DISCRETE.npz TOL_CHIRP
 The second form builds its own reference from the sparse M, K (flexwing matrices): the modes by
-scipy.linalg.eigh(M, K) (reduction by K, accurate for the low modes that carry the response,
-DEPENDENCIES.md gotcha 1), each damped oscillator (Rayleigh a0 = a1 = 1e-4) discretized by
+scipy.linalg.eigh(M, K) (reduction by K, accurate for the low modes that carry the response;
+the reduction by M, eigh(K, M), loses ε·cond(K) on them), each damped oscillator (Rayleigh a0 = a1 = 1e-4) discretized by
 cont2discrete and run by dlsim, tip force -> tip deflection; flexwing's discrete system must give
 the same chirp response.
 Prints the errors; exits 1 when one is above its tolerance."""
