@@ -8,6 +8,14 @@
 //!
 //! Φ, Γ₁, Γ₂ come from one block exponential (Van Loan 1978):
 //! `exp([[A, B, 0], [0, 0, I/T], [0, 0, 0]]·T) = [[Φ, Γ₁, Γ₂], [0, I, I], [0, 0, I]]`.
+//!
+//! Two routes to it:
+//! - a structure ([`crate::statespace::Decoupled`]): mode by mode, each oscillator's own small
+//!   block exponential, exact at any mesh and sample time ([`decoupled`]);
+//! - any other system (the aeroservoelastic plant): one balanced block exponential ([`expm()`]).
+//!
+//! A sample time that is not a positive finite number, or one beyond 10¹⁸ of the fastest time
+//! scale, is an input error; a non-finite matrix or sample is [`Error::NonFinite`].
 
 pub mod decoupled;
 pub mod expm;
