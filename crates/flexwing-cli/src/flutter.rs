@@ -278,6 +278,9 @@ fn finding_json(f: &Finding) -> serde_json::Value {
             reason,
             ..
         } => json!({"stable_m_s": stable_m_s, "unstable_m_s": unstable_m_s, "reason": reason}),
+        Finding::TrackingLost {
+            speed_m_s, reason, ..
+        } => json!({"speed_m_s": speed_m_s, "reason": reason}),
     };
     if let (Some(o), Some(e)) = (v.as_object_mut(), extra.as_object()) {
         o.extend(e.clone());

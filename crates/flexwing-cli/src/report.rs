@@ -566,6 +566,7 @@ fn build(a: Args, opts: &Options) -> Result<(), Error> {
                     ..
                 } => (num(*speed_m_s), num(*omega_rad_s)),
                 Finding::Unresolved { unstable_m_s, .. } => (num(*unstable_m_s), "-".into()),
+                Finding::TrackingLost { speed_m_s, .. } => (num(*speed_m_s), "-".into()),
             };
             t.push(vec![
                 f.kind().into(),

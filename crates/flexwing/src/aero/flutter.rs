@@ -109,6 +109,15 @@ pub enum Finding {
         unstable_m_s: f64,
         reason: String,
     },
+    /// The branch's root could not be followed continuously from `speed_m_s` on (it jumped, or
+    /// it converged to the root another branch holds): its values from there may belong to
+    /// another branch, and a crossing on it may be missed or misattributed.
+    TrackingLost {
+        branch: usize,
+        label: String,
+        speed_m_s: f64,
+        reason: String,
+    },
 }
 
 impl Finding {
@@ -117,7 +126,8 @@ impl Finding {
             Finding::UnstableAtLowest { branch, .. }
             | Finding::RealRootCrossing { branch, .. }
             | Finding::Restabilises { branch, .. }
-            | Finding::Unresolved { branch, .. } => *branch,
+            | Finding::Unresolved { branch, .. }
+            | Finding::TrackingLost { branch, .. } => *branch,
         }
     }
     pub fn label(&self) -> &str {
@@ -125,17 +135,19 @@ impl Finding {
             Finding::UnstableAtLowest { label, .. }
             | Finding::RealRootCrossing { label, .. }
             | Finding::Restabilises { label, .. }
-            | Finding::Unresolved { label, .. } => label,
+            | Finding::Unresolved { label, .. }
+            | Finding::TrackingLost { label, .. } => label,
         }
     }
     /// A short machine name: `unstable_at_lowest_speed`, `real_root_crossing`,
-    /// `restabilises`, `unresolved_crossing`.
+    /// `restabilises`, `unresolved_crossing`, `tracking_lost`.
     pub fn kind(&self) -> &'static str {
         match self {
             Finding::UnstableAtLowest { .. } => "unstable_at_lowest_speed",
             Finding::RealRootCrossing { .. } => "real_root_crossing",
             Finding::Restabilises { .. } => "restabilises",
             Finding::Unresolved { .. } => "unresolved_crossing",
+            Finding::TrackingLost { .. } => "tracking_lost",
         }
     }
     /// Whether the user must be warned: the flutter speed is unknown (below the sweep or not
@@ -143,7 +155,9 @@ impl Finding {
     pub fn is_warning(&self) -> bool {
         matches!(
             self,
-            Finding::UnstableAtLowest { .. } | Finding::Unresolved { .. }
+            Finding::UnstableAtLowest { .. }
+                | Finding::Unresolved { .. }
+                | Finding::TrackingLost { .. }
         )
     }
     /// One sentence for the text output and the warnings.
@@ -189,9 +203,17 @@ impl Finding {
             } => format!(
                 "{who}: ζ changes sign between {stable_m_s} and {unstable_m_s} m/s but the crossing could not be resolved ({reason}); refine the speed grid"
             ),
+            Finding::TrackingLost {
+                speed_m_s, reason, ..
+            } => format!(
+                "{who}: tracking lost from {speed_m_s} m/s ({reason}); its values from there may belong to another branch; refine the speed grid or start the sweep lower"
+            ),
         }
     }
 }
+
+/// One p-k branch: its table, flutter points, findings and root at every speed.
+type BranchSweep = (Branch, Vec<FlutterPoint>, Vec<Finding>, Vec<Root>);
 
 /// The result of a flutter sweep.
 #[derive(Debug, Clone)]
@@ -314,6 +336,7 @@ impl FlutterSweep {
             | Finding::Restabilises { speed_m_s, .. } => inside(*speed_m_s),
             Finding::UnstableAtLowest { speed_m_s, .. } => *speed_m_s <= u_hi,
             Finding::Unresolved { stable_m_s, .. } => *stable_m_s <= u_hi,
+            Finding::TrackingLost { speed_m_s, .. } => *speed_m_s <= u_hi,
         }));
         self.findings = findings;
         self.range_m_s = (u_lo, u_hi);
@@ -548,7 +571,7 @@ impl FlutterProblem<'_> {
     /// branches unstable at the lowest speed and crossings the re-tracking cannot follow.
     pub fn pk(&self, speeds: &[f64], tol_m_s: f64) -> Result<FlutterSweep, Error> {
         use rayon::prelude::*;
-        let per_branch: Vec<(Branch, Vec<FlutterPoint>, Vec<Finding>)> = (0..self.n())
+        let per_branch: Vec<BranchSweep> = (0..self.n())
             .into_par_iter()
             .map(|mode| self.pk_branch(mode, speeds, tol_m_s))
             .collect::<Result<_, _>>()?;
@@ -561,10 +584,42 @@ impl FlutterProblem<'_> {
                 speeds.last().copied().unwrap_or(0.0),
             ),
         };
-        for (b, p, f) in per_branch {
+        let mut roots = Vec::with_capacity(per_branch.len());
+        for (b, p, f, r) in per_branch {
             out.branches.push(b);
             out.points.extend(p);
             out.findings.extend(f);
+            roots.push(r);
+        }
+        // Two branches on one root: p-k converged both to the same eigenvalue (a lost branch).
+        // Flagged for both, at the first speed it happens, unless a branch is flagged already.
+        for i in 0..roots.len() {
+            for j in i + 1..roots.len() {
+                let shared = (0..speeds.len()).find(|&k| {
+                    let (a, b) = (&roots[i][k], &roots[j][k]);
+                    (a.p - b.p).norm() <= 1e-6 * a.p.norm().max(b.p.norm())
+                        && mac(&a.vec, &b.vec) >= TRACK_MIN_MAC
+                });
+                if let Some(k) = shared {
+                    for (me, other) in [(i, j), (j, i)] {
+                        let flagged = out.findings.iter().any(
+                            |f| matches!(f, Finding::TrackingLost { branch, .. } if *branch == me),
+                        );
+                        if !flagged {
+                            out.findings.push(Finding::TrackingLost {
+                                branch: me,
+                                label: out.branches[me].label.clone(),
+                                speed_m_s: speeds[k],
+                                reason: format!(
+                                    "it converged to the same root as branch {} ({})",
+                                    other + 1,
+                                    out.branches[other].label
+                                ),
+                            });
+                        }
+                    }
+                }
+            }
         }
         out.sort();
         Ok(out)
@@ -611,22 +666,23 @@ impl FlutterProblem<'_> {
         Ok(Some(r))
     }
 
-    /// One branch of the p-k sweep, from structural mode `mode`, with its flutter crossings.
-    fn pk_branch(
-        &self,
-        mode: usize,
-        speeds: &[f64],
-        tol_m_s: f64,
-    ) -> Result<(Branch, Vec<FlutterPoint>, Vec<Finding>), Error> {
+    /// One branch of the p-k sweep, from structural mode `mode`, with its flutter crossings and
+    /// its root at every speed.
+    fn pk_branch(&self, mode: usize, speeds: &[f64], tol_m_s: f64) -> Result<BranchSweep, Error> {
         let mut b = self.empty_branch(mode);
         let mut roots: Vec<Root> = Vec::with_capacity(speeds.len());
         let mut prev = self.start(mode);
         let mut prev_u = 0.0;
+        let mut findings = Vec::new();
+        let scale = self.modes.omega_rad_s[mode];
         // A sweep that starts at speed: follow the structural mode continuously from 5 % of the
         // lowest speed, so the branch at the lowest speed is this mode's root.
         if let Some(&u0) = speeds.first() {
             let ua = 0.05 * u0;
             let ra = self.pk_solve(ua, &prev)?;
+            // Where it cannot be followed (a complex pair turning into two real roots) the
+            // structural start is kept; a branch that lands on another branch's root is flagged
+            // by `pk` (TrackingLost).
             if let Some(r) = self.track(mode, ua, &ra, u0)? {
                 prev = r;
                 prev_u = u0;
@@ -644,7 +700,15 @@ impl FlutterProblem<'_> {
             let root = if u == prev_u {
                 prev.clone()
             } else {
-                self.pk_solve(u, &guess)?
+                let cand = self.pk_solve(u, &guess)?;
+                // A step that jumps (low MAC or a large move of p) is re-tracked in smaller
+                // steps; where even that fails (a pair meeting the real axis ends the branch),
+                // the solve is kept and a landing on another branch's root is flagged by `pk`.
+                if prev_u == 0.0 || Self::continuous(&prev, &cand, scale) {
+                    cand
+                } else {
+                    self.track(mode, prev_u, &prev, u)?.unwrap_or(cand)
+                }
             };
             before = Some((prev_u, prev.p));
             b.speed_m_s.push(u);
@@ -656,7 +720,6 @@ impl FlutterProblem<'_> {
             prev_u = u;
         }
         let mut points = Vec::new();
-        let mut findings = Vec::new();
         if let Some(r) = roots.first()
             && r.zeta < 0.0
         {
@@ -711,7 +774,7 @@ impl FlutterProblem<'_> {
                 }),
             }
         }
-        Ok((b, points, findings))
+        Ok((b, points, findings, roots))
     }
 
     /// Bisection on speed between a stable speed `us` (root `at_s`) and an unstable speed `uu`

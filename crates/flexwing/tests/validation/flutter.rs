@@ -376,3 +376,47 @@ fn goland_sweep_above_flutter_reports_branch_unstable_at_lowest_speed() {
     };
     assert!((u - 137.002).abs() < 1e-2, "{u}");
 }
+
+/// Review of issue 11 §3: a p-k sweep starting at 200 m/s put the 1B branch on the 1T root at
+/// every speed, with no warning (the wrong branch in text, JSON and sweep CSV). Now for sweeps
+/// starting at 150, 200 and 250 m/s no two branches share a root at any speed unless both carry
+/// a `tracking_lost` warning naming each other.
+#[test]
+fn pk_branches_never_share_a_root_in_silence() {
+    use flexwing::aero::Finding;
+    let g = goland(10);
+    let n = g.modes.len();
+    let p = FlutterProblem {
+        aero: &g.aero,
+        modes: &g.modes,
+        damping: faer::Mat::zeros(n, n),
+        g: 0.0,
+        rho: 1.225,
+    };
+    for start in [150.0, 200.0, 250.0] {
+        let speeds: Vec<f64> = (0..3).map(|i| start + 25.0 * i as f64).collect();
+        let pk = p.pk(&speeds, 1e-3).unwrap();
+        let lost = |b: usize| {
+            pk.findings
+                .iter()
+                .any(|f| matches!(f, Finding::TrackingLost { branch, .. } if *branch == b))
+        };
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in 0..speeds.len() {
+                    let (a, b) = (&pk.branches[i], &pk.branches[j]);
+                    let same = (a.damping[k] - b.damping[k]).abs() < 1e-9
+                        && (a.omega_rad_s[k] - b.omega_rad_s[k]).abs()
+                            < 1e-9 * a.omega_rad_s[k].max(1.0);
+                    assert!(
+                        !same || (lost(i) && lost(j)),
+                        "start {start}: branches {} and {} share a root at {} m/s in silence",
+                        i + 1,
+                        j + 1,
+                        speeds[k]
+                    );
+                }
+            }
+        }
+    }
+}
