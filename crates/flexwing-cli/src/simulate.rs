@@ -208,7 +208,7 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
                 .collect(),
         ))
     };
-    let (t, u) = time::sample(&signals, a.dt, steps);
+    let (t, u) = sampled(&signals, a.dt, steps)?;
     let started = std::time::Instant::now();
     let y = match a.method {
         Method::Newmark => {
@@ -237,6 +237,14 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             // Exact mode by mode at any mesh and time step (time::decoupled).
             let d = p.decoupled(modal, false, "a time simulation")?;
             let ss = &d.ss;
+            // ZOH is exact for the staircase it holds; an acceleration output then carries the
+            // response to every step of the staircase (M⁻¹Δf through the feed-through), which
+            // grows as the mesh is refined. Said, so it is not read as the smooth input's.
+            if a.method == Method::Zoh && ss.outputs.iter().any(|o| o.ends_with(".acc")) {
+                eprintln!(
+                    "note: ZOH holds the input as a staircase: acceleration outputs include the response to its steps (larger on finer meshes); --method foh holds it piecewise linear"
+                );
+            }
             let hold = if a.method == Method::Zoh {
                 Hold::Zoh
             } else {
@@ -307,6 +315,23 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     Ok(())
 }
 
+/// The signals sampled, refused when a sample is not finite (a chirp to 1e308 Hz, say): the input
+/// is at fault, not the system.
+fn sampled(signals: &[Signal], dt: f64, steps: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>), Error> {
+    let (t, u) = time::sample(signals, dt, steps);
+    for (j, uj) in u.iter().enumerate() {
+        if let Some(k) = uj.iter().position(|v| !v.is_finite()) {
+            return Err(InputError::new(
+                "--signal",
+                format!("signal {} is {} at t = {} s", j + 1, uj[k], t[k]),
+            )
+            .hint("check the signal's frequencies and amplitude")
+            .into());
+        }
+    }
+    Ok((t, u))
+}
+
 /// `simulate --speed`: the aeroservoelastic plant by exact ZOH/FOH discretization.
 fn simulate_plant(
     a: &Args,
@@ -338,7 +363,7 @@ fn simulate_plant(
         &a.inputs,
         &a.outputs,
     )?;
-    let (t, u) = time::sample(signals, a.dt, steps);
+    let (t, u) = sampled(signals, a.dt, steps)?;
     // Actuator position and rate limits make the run nonlinear (saturated servo states).
     let act = model.actuator;
     let mut limits = Vec::new();
