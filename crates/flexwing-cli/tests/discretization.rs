@@ -82,3 +82,20 @@ fn absurd_sample_times_are_input_errors() {
         assert!(!std::path::Path::new(out).exists());
     }
 }
+
+/// errors.md row 50: a signal whose samples are not finite is the input's fault (it was reported
+/// as "an unstable or ill-posed system", exit 1).
+#[test]
+fn non_finite_input_samples_are_input_errors() {
+    let o = run(&[
+        "simulate",
+        "--input",
+        "tip.v",
+        "--signal",
+        "chirp:0:1e308:1",
+        "--output",
+        "tip.v",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--signal"), "{}", stderr(&o));
+}
