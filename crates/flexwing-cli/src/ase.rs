@@ -82,10 +82,13 @@ pub fn density(
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     io::export::ExportFormat::from_path(&a.out)?;
     check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
-    if !(a.speed > 0.0 && a.speed.is_finite()) {
-        return Err(
-            InputError::new("--speed", format!("speed must be > 0 m/s, got {}", a.speed)).into(),
-        );
+    let (lo, hi) = (flexwing::model::MIN_SPEED_M_S, flexwing::model::MAX_SPEED_M_S);
+    if !(lo..=hi).contains(&a.speed) {
+        return Err(InputError::new(
+            "--speed",
+            format!("speed must be within {lo}..={hi} m/s, got {}", a.speed),
+        )
+        .into());
     }
     if let Some(dt) = a.discrete
         && !(dt > 0.0 && dt.is_finite())

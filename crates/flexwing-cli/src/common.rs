@@ -316,10 +316,14 @@ pub fn plant_for(
 > {
     use flexwing::aero::{PlantInput, PlantOutput, default_channels, plant};
     let model = load_model(case)?;
-    if !(speed > 0.0 && speed.is_finite()) {
+    if !(flexwing::model::MIN_SPEED_M_S..=flexwing::model::MAX_SPEED_M_S).contains(&speed) {
         return Err(flexwing::InputError::new(
             "--speed",
-            format!("speed must be > 0 m/s, got {speed}"),
+            format!(
+                "speed must be within {}..={} m/s, got {speed}",
+                flexwing::model::MIN_SPEED_M_S,
+                flexwing::model::MAX_SPEED_M_S
+            ),
         )
         .into());
     }

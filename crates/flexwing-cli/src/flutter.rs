@@ -122,10 +122,15 @@ fn parse_range(text: &str, flag: &str, min: f64, max: f64) -> Result<Vec<f64>, E
 
 fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {
     let v = parse_range(text, "--speeds", 0.0, flexwing::model::MAX_SPEED_M_S)?;
-    if v[0] <= 0.0 {
-        return Err(
-            InputError::new("--speeds", format!("'{text}': speeds must be > 0 m/s")).into(),
-        );
+    if v[0] < flexwing::model::MIN_SPEED_M_S {
+        return Err(InputError::new(
+            "--speeds",
+            format!(
+                "'{text}': speeds must be >= {} m/s",
+                flexwing::model::MIN_SPEED_M_S
+            ),
+        )
+        .into());
     }
     Ok(v)
 }
@@ -297,6 +302,21 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         plot::Format::from_path(p)?;
         if a.method != MethodArg::Statespace {
             return Err(InputError::new("--root-locus", "needs --method statespace").into());
+        }
+    }
+    // A density or altitude sweep writes the flutter boundary (text, --json, --csv); the V-g
+    // diagram and the root locus are of one density, so they are refused rather than skipped.
+    if a.densities.is_some() || a.altitudes.is_some() {
+        let sweep_flag = if a.densities.is_some() { "--densities" } else { "--altitudes" };
+        for (flag, given) in [("--plot", a.plot.is_some()), ("--root-locus", a.root_locus.is_some())] {
+            if given {
+                return Err(InputError::new(
+                    flag,
+                    format!("not drawn for a {sweep_flag} sweep (one diagram per density)"),
+                )
+                .hint("use --csv for the flutter boundary, or --density RHO for one diagram")
+                .into());
+            }
         }
     }
     check_outputs(&[&a.csv, &a.plot, &a.root_locus], opts)?;

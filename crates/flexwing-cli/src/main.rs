@@ -191,7 +191,27 @@ fn main() {
     restore_sigpipe();
     handle_signals();
     stdout_panics_are_errors();
-    let cli = Cli::parse();
+    // Help and version text go to stdout: a failed write (a full disk) is exit 1, not 0.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use std::io::Write;
+            let printed = e.print().and_then(|()| {
+                if e.use_stderr() {
+                    std::io::stderr().flush()
+                } else {
+                    std::io::stdout().flush()
+                }
+            });
+            if let Err(w) = printed {
+                if !e.use_stderr() && w.kind() != std::io::ErrorKind::BrokenPipe {
+                    eprintln!("error: standard output: {w}");
+                }
+                std::process::exit(1);
+            }
+            std::process::exit(e.exit_code());
+        }
+    };
     let opts = common::Options {
         force: cli.force,
         verbose: cli.verbose,

@@ -258,7 +258,8 @@ impl Staging {
         }
         let empty = std::fs::read_dir(out).map(|mut d| d.next().is_none());
         match empty {
-            // Absent: claim the name exclusively (another run may have created it meanwhile).
+            // Absent: claim the name exclusively (another run may have created it meanwhile);
+            // a later failure (the summary on a full stdout) removes it again: all or nothing.
             Err(_) => rename_noreplace(tmp, out).map_err(|e| {
                 if e.kind() == std::io::ErrorKind::AlreadyExists {
                     InputError::new(
@@ -270,8 +271,10 @@ impl Staging {
                 } else {
                     io_error(out)(e)
                 }
-            })?,
-            // rename(2) replaces an empty directory atomically.
+            })
+            .map(|()| flexwing::io::atomic::register_created(out))?,
+            // rename(2) replaces an empty directory atomically (the user's directory: kept,
+            // like a file replaced with --force, if the command fails after this).
             Ok(true) => std::fs::rename(tmp, out).map_err(io_error(out))?,
             Ok(false) => {
                 let old = out.with_file_name(format!(

@@ -1114,8 +1114,13 @@ const PENDING: &[Pending] = &[
     ("§5 Debug text / multi-line messages", |_a, oracle, _d| oracle == "exit2-not-one-line"),
 ];
 
-fn pending(case: &FuzzCase, oracle: &str, detail: &str) -> Option<&'static str> {
+fn pending(case: &FuzzCase, found: &[(String, String)], oracle: &str, detail: &str) -> Option<&'static str> {
     let a = case.args.join(" ");
+    // An allocation abort also shows as a signal, the runtime's backtrace note and the
+    // temporary files the abort could not remove: one §5 finding.
+    if found.iter().any(|(o, _)| o == "alloc-abort") && matches!(oracle, "panic" | "signal" | "tmp-left") {
+        return Some(PENDING[0].0);
+    }
     PENDING.iter().find(|(_, f)| f(&a, oracle, detail)).map(|(id, _)| *id)
 }
 
@@ -1175,7 +1180,7 @@ fn fuzz_cli_random() {
         let mut fresh = Vec::new();
         for (oracle, detail) in &found {
             *oracle_hits.entry(oracle.clone()).or_default() += 1;
-            match pending(&case, oracle, detail) {
+            match pending(&case, &found, oracle, detail) {
                 Some(id) => *pending_hits.entry(id).or_default() += 1,
                 None => fresh.push((oracle.clone(), detail.clone())),
             }

@@ -215,7 +215,8 @@ impl Frf {
         }
         peaks
     }
-    /// CSV: `omega_rad_s,f_hz`, then per channel `re`, `im`, `mag`, `mag_db`, `phase_deg`.
+    /// CSV: `omega_rad_s,f_hz`, then per channel `re`, `im`, `mag`, `mag_db`, `phase_deg`;
+    /// `mag_db` is empty where the response is exactly zero.
     pub fn table(&self) -> crate::io::Table {
         let mut headers = vec!["omega_rad_s".to_string(), "f_hz".to_string()];
         let mut cols: Vec<Vec<f64>> = Vec::new();
@@ -241,7 +242,15 @@ impl Frf {
                 format!("{w}"),
                 format!("{}", w / (2.0 * std::f64::consts::PI)),
             ];
-            row.extend(cols.iter().map(|c| format!("{:e}", c[k])));
+            // An exactly zero response (an uncoupled pair) has no dB value: an empty cell, as
+            // JSON's null, never "-inf".
+            row.extend(cols.iter().map(|c| {
+                if c[k].is_finite() {
+                    format!("{:e}", c[k])
+                } else {
+                    String::new()
+                }
+            }));
             t.rows.push(row);
         }
         t

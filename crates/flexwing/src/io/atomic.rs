@@ -37,8 +37,21 @@ pub fn remove_created() {
         Err(p) => std::mem::take(&mut *p.into_inner()),
     };
     for p in paths {
-        let _ = std::fs::remove_file(&p);
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.is_dir() => {
+                let _ = std::fs::remove_dir_all(&p);
+            }
+            _ => {
+                let _ = std::fs::remove_file(&p);
+            }
+        }
     }
+}
+
+/// Records an output this process created by other means than [`write_atomic`] (a report
+/// directory renamed into place), for [`remove_created`].
+pub fn register_created(path: &Path) {
+    created(path);
 }
 
 /// Records a temporary path (file or directory) to remove if the process is interrupted.

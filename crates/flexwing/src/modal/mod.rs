@@ -398,6 +398,18 @@ fn check_spectrum(modes: &Modes) -> Result<(), Error> {
             ),
         ));
     }
+    // The backward error of every pair is finite unless K or M holds a non-finite entry (a
+    // stiffness such as EI = 1e308 overflows in assembly): the pairs are then meaningless.
+    if let Some(i) = modes.residuals.iter().position(|r| !r.is_finite()) {
+        return Err(Error::non_finite(
+            "modal analysis",
+            format!(
+                "the residual of mode {} is {}: the assembled stiffness or mass is not finite (hint: check the case's stiffnesses and masses)",
+                i + 1,
+                modes.residuals[i]
+            ),
+        ));
+    }
     let phi = modes.shapes();
     for j in 0..phi.ncols() {
         if (0..phi.nrows()).any(|i| !phi[(i, j)].is_finite()) {

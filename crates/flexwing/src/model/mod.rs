@@ -97,6 +97,9 @@ pub struct Actuator {
 /// Largest flight speed a case or `--speeds` may ask for (m/s): far above any subsonic strip
 /// theory, low enough that U², ρU² and k = ωb/U stay well inside f64.
 pub const MAX_SPEED_M_S: f64 = 1e5;
+/// The lowest flight speed analysed (m/s): below it the reduced frequency k = ωb/U overflows
+/// (a speed of 1e-320 m/s gave k = inf in the flutter table).
+pub const MIN_SPEED_M_S: f64 = 1e-3;
 
 /// Flight condition and default speed sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -511,13 +514,13 @@ fn validate_flight(a: &AeroSpec) -> Result<Flight, InputError> {
         (speed_min_m_s, "aero.speed_min"),
         (speed_max_m_s, "aero.speed_max"),
     ] {
-        if v > MAX_SPEED_M_S {
+        if v > MAX_SPEED_M_S || v < MIN_SPEED_M_S {
             return Err(InputError::new(
                 field,
-                format!("must be <= {MAX_SPEED_M_S} m/s, got {v} m/s"),
+                format!("must be within {MIN_SPEED_M_S}..={MAX_SPEED_M_S} m/s, got {v} m/s"),
             )
             .hint(format!(
-                "flight speeds are 0 < speed_min < speed_max <= {MAX_SPEED_M_S} m/s"
+                "flight speeds are {MIN_SPEED_M_S} <= speed_min < speed_max <= {MAX_SPEED_M_S} m/s"
             )));
         }
     }
