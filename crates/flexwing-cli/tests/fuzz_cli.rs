@@ -14,7 +14,7 @@
 //!   outputs have their format's signature;
 //! - with standard output on /dev/full, a command that prints something exits 1, never 0.
 //!
-//! `FLEXWING_FUZZ_CASES` (default 300), `FLEXWING_FUZZ_SECONDS` (a time budget instead of a
+//! `FLEXWING_FUZZ_CASES` (default 1500, about a minute), `FLEXWING_FUZZ_SECONDS` (a time budget instead of a
 //! count), `FLEXWING_FUZZ_SEED` (default 1), `FLEXWING_FUZZ_TIMEOUT` (seconds per case, default
 //! 30) and `FLEXWING_FUZZ_MEM_MB` (address-space bound, default 4096) control a run; findings are
 //! written as corpus files to `FLEXWING_FUZZ_FINDINGS` (default `target/fuzz-findings/SEED`);
@@ -1139,7 +1139,7 @@ fn case_json(case: &FuzzCase, o: &Outcome, found: &[(String, String)]) -> Value 
 fn fuzz_cli_random() {
     let seed: u64 = env_num("FLEXWING_FUZZ_SEED").unwrap_or(1);
     let seconds: Option<u64> = env_num("FLEXWING_FUZZ_SECONDS");
-    let cases: u64 = env_num("FLEXWING_FUZZ_CASES").unwrap_or(if seconds.is_some() { u64::MAX } else { 300 });
+    let cases: u64 = env_num("FLEXWING_FUZZ_CASES").unwrap_or(if seconds.is_some() { u64::MAX } else { 1500 });
     let findings_dir = std::env::var("FLEXWING_FUZZ_FINDINGS").map(PathBuf::from).unwrap_or_else(|_| {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../target/fuzz-findings/{seed}"))
     });
