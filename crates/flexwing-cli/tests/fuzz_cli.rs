@@ -12,7 +12,8 @@
 //! - on exit 0 every named output exists and is non-empty, every number in a CSV or JSON output
 //!   (and in a `--json` document on stdout) is finite, mode frequencies ascend, SVG/PNG/NPZ/HTML
 //!   outputs have their format's signature;
-//! - with standard output on /dev/full, a command that prints something exits 1, never 0.
+//! - with standard output on /dev/full, a command that prints something exits 1, never 0;
+//! - a finished sweep run again without `--force` resumes with nothing to do (exit 0, same CSV).
 //!
 //! `FLEXWING_FUZZ_CASES` (default 1500, about a minute), `FLEXWING_FUZZ_SECONDS` (a time budget instead of a
 //! count), `FLEXWING_FUZZ_SEED` (default 1), `FLEXWING_FUZZ_TIMEOUT` (seconds per case, default
@@ -1070,6 +1071,24 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
                 if let Some(w) = word {
                     let line = text.lines().find(|l| l.contains(w)).unwrap_or("");
                     found.push(("nonfinite-stdout".into(), line.trim().to_string()));
+                }
+            }
+        }
+        // A finished sweep run again (no --force) resumes with nothing to do: exit 0, the CSV
+        // unchanged.
+        if case.args.iter().any(|a| a == "sweep") && !force && !case.devfull {
+            let csv = named.iter().find(|p| p.ends_with(".csv") || !p.contains('.'));
+            if let Some(csv) = csv {
+                let before_csv = std::fs::read(dir.join(csv)).ok();
+                let again = run_in(dir, &case.args, false);
+                let after_csv = std::fs::read(dir.join(csv)).ok();
+                if again.code != Some(0) {
+                    found.push((
+                        "sweep-resume".into(),
+                        format!("rerun exit {:?}: {}", again.code, again.stderr.lines().last().unwrap_or("")),
+                    ));
+                } else if before_csv != after_csv {
+                    found.push(("sweep-resume".into(), "rerun of a finished sweep changed its CSV".into()));
                 }
             }
         }
