@@ -998,7 +998,9 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
     if o.stderr.contains("memory allocation") {
         found.push(("alloc-abort".into(), o.stderr.lines().next().unwrap_or("").to_string()));
     }
-    for p in after.keys() {
+    // After the harness's own SIGKILL (over the time bound) a temporary file may remain: SIGKILL
+    // cannot be caught; the timeout is the finding.
+    for p in after.keys().filter(|_| !o.timed_out) {
         if p.to_string_lossy().contains(".tmp-") {
             found.push(("tmp-left".into(), p.display().to_string()));
         }
@@ -1015,7 +1017,18 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
         found.push(("exit1-silent".into(), o.stderr.trim_end().replace('\n', "⏎")));
     }
     if failed {
+        // With --force an output that replaced an existing one stays replaced after a later
+        // failure (the documented contract of io::atomic: only created outputs are removed).
+        let replaced = |p: &Path| {
+            force
+                && outputs(&case.args)
+                    .iter()
+                    .any(|o| !o.is_empty() && p.starts_with(o) && before.contains_key(Path::new(o)))
+        };
         for (p, v) in &after {
+            if replaced(p) {
+                continue;
+            }
             match before.get(p) {
                 None => found.push(("left-on-failure".into(), p.display().to_string())),
                 Some(b) if b != v => found.push(("changed-on-failure".into(), p.display().to_string())),
@@ -1023,7 +1036,7 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
             }
         }
         for p in before.keys() {
-            if !after.contains_key(p) {
+            if !after.contains_key(p) && !replaced(p) {
                 found.push(("removed-on-failure".into(), p.display().to_string()));
             }
         }
