@@ -82,7 +82,10 @@ pub fn density(
 pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     io::export::ExportFormat::from_path(&a.out)?;
     check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
-    let (lo, hi) = (flexwing::model::MIN_SPEED_M_S, flexwing::model::MAX_SPEED_M_S);
+    let (lo, hi) = (
+        flexwing::model::MIN_SPEED_M_S,
+        flexwing::model::MAX_SPEED_M_S,
+    );
     if !(lo..=hi).contains(&a.speed) {
         return Err(InputError::new(
             "--speed",

@@ -307,8 +307,15 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     // A density or altitude sweep writes the flutter boundary (text, --json, --csv); the V-g
     // diagram and the root locus are of one density, so they are refused rather than skipped.
     if a.densities.is_some() || a.altitudes.is_some() {
-        let sweep_flag = if a.densities.is_some() { "--densities" } else { "--altitudes" };
-        for (flag, given) in [("--plot", a.plot.is_some()), ("--root-locus", a.root_locus.is_some())] {
+        let sweep_flag = if a.densities.is_some() {
+            "--densities"
+        } else {
+            "--altitudes"
+        };
+        for (flag, given) in [
+            ("--plot", a.plot.is_some()),
+            ("--root-locus", a.root_locus.is_some()),
+        ] {
             if given {
                 return Err(InputError::new(
                     flag,

@@ -260,19 +260,20 @@ impl Staging {
         match empty {
             // Absent: claim the name exclusively (another run may have created it meanwhile);
             // a later failure (the summary on a full stdout) removes it again: all or nothing.
-            Err(_) => rename_noreplace(tmp, out).map_err(|e| {
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    InputError::new(
-                        "--out",
-                        format!("{}: created by another run meanwhile", out.display()),
-                    )
-                    .hint("pass --force to replace it")
-                    .into()
-                } else {
-                    io_error(out)(e)
-                }
-            })
-            .map(|()| flexwing::io::atomic::register_created(out))?,
+            Err(_) => rename_noreplace(tmp, out)
+                .map_err(|e| {
+                    if e.kind() == std::io::ErrorKind::AlreadyExists {
+                        InputError::new(
+                            "--out",
+                            format!("{}: created by another run meanwhile", out.display()),
+                        )
+                        .hint("pass --force to replace it")
+                        .into()
+                    } else {
+                        io_error(out)(e)
+                    }
+                })
+                .map(|()| flexwing::io::atomic::register_created(out))?,
             // rename(2) replaces an empty directory atomically (the user's directory: kept,
             // like a file replaced with --force, if the command fails after this).
             Ok(true) => std::fs::rename(tmp, out).map_err(io_error(out))?,

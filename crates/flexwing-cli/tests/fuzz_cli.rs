@@ -144,7 +144,9 @@ fn input_channel(r: &mut Rng, plant: bool) -> String {
         if !r.bad(1.0) {
             return r.pick(&["flap1", "gust"]).to_string();
         }
-        return r.pick(&["flap1", "flap2", "flap0", "gust", "gust1"]).to_string();
+        return r
+            .pick(&["flap1", "flap2", "flap0", "gust", "gust1"])
+            .to_string();
     }
     if !r.bad(1.0) {
         return format!("{}.{}", r.pick(&NODES[..5]), r.pick(&DOFS[..3]));
@@ -158,14 +160,27 @@ fn input_channel(r: &mut Rng, plant: bool) -> String {
 fn output_channel(r: &mut Rng, plant: bool) -> String {
     if plant && r.chance(0.4) {
         if !r.bad(1.0) {
-            return r.pick(&["flap1", "root.bending_moment", "root.torque"]).to_string();
+            return r
+                .pick(&["flap1", "root.bending_moment", "root.torque"])
+                .to_string();
         }
         return r
-            .pick(&["flap1", "flap2", "root.bending_moment", "root.torque", "root.lift"])
+            .pick(&[
+                "flap1",
+                "flap2",
+                "root.bending_moment",
+                "root.torque",
+                "root.lift",
+            ])
             .to_string();
     }
     if !r.bad(1.0) {
-        return format!("{}.{}{}", r.pick(&NODES[..5]), r.pick(&DOFS[..3]), r.pick(&QS[..4]));
+        return format!(
+            "{}.{}{}",
+            r.pick(&NODES[..5]),
+            r.pick(&DOFS[..3]),
+            r.pick(&QS[..4])
+        );
     }
     if r.chance(0.2) {
         return hostile(r);
@@ -189,10 +204,27 @@ fn signal(r: &mut Rng) -> String {
         7 if !r.bad(1.0) => "file:sig.csv".into(),
         7 => format!(
             "file:{}",
-            r.pick(&["sig.csv", "missing.csv", "nodir/s.csv", "-", "", ".", "/dev/zero"])
+            r.pick(&[
+                "sig.csv",
+                "missing.csv",
+                "nodir/s.csv",
+                "-",
+                "",
+                ".",
+                "/dev/zero"
+            ])
         ),
         _ => r
-            .pick(&["chirp", "chirp:1:2", "sine", "step:1:2:3:4", "bogus:1", "", ":", "file:"])
+            .pick(&[
+                "chirp",
+                "chirp:1:2",
+                "sine",
+                "step:1:2:3:4",
+                "bogus:1",
+                "",
+                ":",
+                "file:",
+            ])
             .to_string(),
     }
 }
@@ -211,7 +243,8 @@ fn signal_file(r: &mut Rng) -> String {
         if r.bad(0.5) {
             s.push_str(&format!("{},{}\n", hostile(r), hostile(r)));
         } else if r.bad(0.3) {
-            s.push_str(*r.pick(&["1;2\n", "1\n", "\n", "# comment\n", "1,2,3\n"]));
+            let row: &&str = r.pick(&["1;2\n", "1\n", "\n", "# comment\n", "1,2,3\n"]);
+            s.push_str(row);
         } else {
             s.push_str(&format!("{t},{}\n", r.range(-1.0, 1.0)));
             t += if r.bad(0.5) { -0.001 } else { 0.002 };
@@ -261,7 +294,10 @@ fn case_text(r: &mut Rng) -> String {
         if mutate && line.contains(" = ") && r.chance(0.08) {
             let key = line.split(" = ").next().unwrap_or("");
             let v = match r.below(4) {
-                0 => format!("{:e}", r.range(-10.0, 10.0).exp2() * 10f64.powi(r.below(20) as i32 - 10)),
+                0 => format!(
+                    "{:e}",
+                    r.range(-10.0, 10.0).exp2() * 10f64.powi(r.below(20) as i32 - 10)
+                ),
                 1 => r.pick(&["\"x\"", "true", "[1, 2]", "{}"]).to_string(),
                 _ => {
                     let h = hostile(r);
@@ -281,7 +317,8 @@ fn case_text(r: &mut Rng) -> String {
         }
     }
     if mutate && r.chance(0.3) {
-        out.push_str(*r.pick(EXTRA_LINES));
+        let extra: &&str = r.pick(EXTRA_LINES);
+        out.push_str(extra);
         out.push('\n');
     }
     out
@@ -315,7 +352,9 @@ fn set_edit(r: &mut Rng) -> String {
         _ => num(r, &["0.5", "1", "2", "100", "1e4", "1e6", "0.01"]),
     };
     if r.bad(0.3) {
-        return r.pick(&["=", "x", "segment.1.EI", "segment.1.EI=="]).to_string();
+        return r
+            .pick(&["=", "x", "segment.1.EI", "segment.1.EI=="])
+            .to_string();
     }
     if !r.bad(1.0) {
         let (p, v) = *r.pick(&[
@@ -373,7 +412,11 @@ struct FuzzCase {
 fn gen_case(r: &mut Rng) -> FuzzCase {
     // Half the cases are clean (valid values, so the run gets deep into the analysis and its
     // outputs are checked), half hostile at a random level.
-    r.1 = if r.chance(0.5) { 0.0 } else { r.range(0.03, 0.3) };
+    r.1 = if r.chance(0.5) {
+        0.0
+    } else {
+        r.range(0.03, 0.3)
+    };
     let mut files = BTreeMap::new();
     let mut args: Vec<String> = Vec::new();
     for _ in 0..r.pick(&[0usize, 0, 0, 1, 2]).to_owned() {
@@ -415,7 +458,10 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
     // The case: the built-in paper wing, a generated file, or a broken path.
     match r.below(10) {
         0..=2 if !aero_cmd && cmd != "check" => {}
-        3 if r.bad(3.0) => sub.push(r.pick(&["missing.toml", "nodir/c.toml", "-", "", ".", "sig.csv"]).to_string()),
+        3 if r.bad(3.0) => sub.push(
+            r.pick(&["missing.toml", "nodir/c.toml", "-", "", ".", "sig.csv"])
+                .to_string(),
+        ),
         _ => sub.push("case.toml".into()),
     }
     files.insert("case.toml".into(), case_text(r));
@@ -423,7 +469,11 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
     match cmd {
         "modes" => {
             if r.chance(0.5) {
-                push(&mut sub, "--count", num(r, &["1", "2", "4", "6", "10", "200"]));
+                push(
+                    &mut sub,
+                    "--count",
+                    num(r, &["1", "2", "4", "6", "10", "200"]),
+                );
             }
             if r.chance(0.3) {
                 sub.push("--json".into());
@@ -435,10 +485,18 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                 push(&mut sub, "--plot", out_path(r, &["svg", "png"]));
             }
             if r.chance(0.3) {
-                push(&mut sub, "--solver", choice(r, &["auto", "dense", "lanczos"], &["qr"]));
+                push(
+                    &mut sub,
+                    "--solver",
+                    choice(r, &["auto", "dense", "lanczos"], &["qr"]),
+                );
             }
             if r.chance(0.2) {
-                push(&mut sub, "--inverse", choice(r, &["auto", "statics", "factor"], &["x"]));
+                push(
+                    &mut sub,
+                    "--inverse",
+                    choice(r, &["auto", "statics", "factor"], &["x"]),
+                );
             }
             if r.chance(0.15) {
                 push(&mut sub, "--shift-hz", num(r, &["0", "1", "10", "100"]));
@@ -462,7 +520,11 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                 sub.push("--static-correction".into());
             }
             if r.chance(0.4) {
-                push(&mut sub, "--discrete", num(r, &["1e-3", "1e-2", "1", "1e-6"]));
+                push(
+                    &mut sub,
+                    "--discrete",
+                    num(r, &["1e-3", "1e-2", "1", "1e-6"]),
+                );
             }
             if r.chance(0.9) {
                 push(&mut sub, "--out", out_path(r, &["json", "npz", "mat"]));
@@ -486,7 +548,9 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                 let g = match if r.bad(3.0) { r.below(6) } else { 3 } {
                     0 => format!("{}:{}:{}", hostile(r), "100", "10"),
                     1 => format!("1:100:{}", hostile(r)),
-                    2 => r.pick(&["1:10", "10:1:5", "1:100:5:cubic", "0:100:5:log", "5:5:1"]).to_string(),
+                    2 => r
+                        .pick(&["1:10", "10:1:5", "1:100:5:cubic", "0:100:5:log", "5:5:1"])
+                        .to_string(),
                     _ => format!(
                         "{}:{}:{}{}",
                         r.pick(&["0.1", "1", "10"]),
@@ -521,7 +585,11 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                     push(&mut sub, "--density", num(r, &["1.225", "0.5"]));
                 }
             }
-            let n_in = if r.bad(0.3) { 0 } else { *r.pick(&[1usize, 1, 1, 2]) };
+            let n_in = if r.bad(0.3) {
+                0
+            } else {
+                *r.pick(&[1usize, 1, 1, 2])
+            };
             for _ in 0..n_in {
                 push(&mut sub, "--input", input_channel(r, plant));
             }
@@ -537,17 +605,29 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                 push(&mut sub, "--dt", num(r, &["1e-3", "5e-4", "2e-3", "1e-2"]));
             }
             if r.chance(0.5) {
-                push(&mut sub, "--duration", num(r, &["0.01", "0.05", "0.1", "0.2"]));
+                push(
+                    &mut sub,
+                    "--duration",
+                    num(r, &["0.01", "0.05", "0.1", "0.2"]),
+                );
             }
             if r.chance(0.5) {
-                push(&mut sub, "--method", choice(r, &["zoh", "foh", "newmark"], &["rk4", ""]));
+                push(
+                    &mut sub,
+                    "--method",
+                    choice(r, &["zoh", "foh", "newmark"], &["rk4", ""]),
+                );
             }
             if r.chance(0.3) {
                 push(&mut sub, "--modes", num(r, &["1", "2", "4", "8"]));
             }
             if r.chance(0.15) {
                 let k = num(r, &["1", "2", "3"]);
-                let v = if r.chance(0.5) { format!("{k}:{}", num(r, &["0.1", "1", "-2"])) } else { k };
+                let v = if r.chance(0.5) {
+                    format!("{k}:{}", num(r, &["0.1", "1", "-2"]))
+                } else {
+                    k
+                };
                 push(&mut sub, "--initial-mode", v);
             }
             if r.chance(0.5) {
@@ -567,23 +647,46 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                 let s = match r.below(5) {
                     0 => format!("{}:300:10", hostile(r)),
                     1 => format!("50:300:{}", hostile(r)),
-                    2 => r.pick(&["50:300", "300:50:10", "50:50:1", "0:100:5", "50:300:5:7"]).to_string(),
-                    _ => format!("{}:{}:{}", r.pick(&["10", "50", "150"]), r.pick(&["200", "300"]), r.pick(&["3", "6", "12"])),
+                    2 => r
+                        .pick(&["50:300", "300:50:10", "50:50:1", "0:100:5", "50:300:5:7"])
+                        .to_string(),
+                    _ => format!(
+                        "{}:{}:{}",
+                        r.pick(&["10", "50", "150"]),
+                        r.pick(&["200", "300"]),
+                        r.pick(&["3", "6", "12"])
+                    ),
                 };
                 push(&mut sub, "--speeds", s);
             }
             match r.below(6) {
                 0 => push(&mut sub, "--density", num(r, &["1.225", "0.5", "2"])),
-                1 => push(&mut sub, "--altitude", num(r, &["0", "5000", "11000", "30000"])),
-                2 => push(&mut sub, "--densities", format!("{}:{}:{}", num(r, &["0.5"]), "1.2", num(r, &["2", "3"]))),
-                3 => push(&mut sub, "--altitudes", format!("0:{}:{}", num(r, &["5000", "10000"]), num(r, &["2", "3"]))),
+                1 => push(
+                    &mut sub,
+                    "--altitude",
+                    num(r, &["0", "5000", "11000", "30000"]),
+                ),
+                2 => push(
+                    &mut sub,
+                    "--densities",
+                    format!("{}:{}:{}", num(r, &["0.5"]), "1.2", num(r, &["2", "3"])),
+                ),
+                3 => push(
+                    &mut sub,
+                    "--altitudes",
+                    format!("0:{}:{}", num(r, &["5000", "10000"]), num(r, &["2", "3"])),
+                ),
                 _ => {}
             }
             if r.chance(0.3) {
                 push(&mut sub, "--modes", num(r, &["2", "4", "6", "10"]));
             }
             if r.chance(0.3) {
-                push(&mut sub, "--theory", choice(r, &["unsteady", "quasi-steady", "steady"], &["x"]));
+                push(
+                    &mut sub,
+                    "--theory",
+                    choice(r, &["unsteady", "quasi-steady", "steady"], &["x"]),
+                );
             }
             if r.chance(0.3) {
                 sub.push("--json".into());
@@ -668,7 +771,11 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                 push(&mut sub, "--modes", num(r, &["2", "4", "6"]));
             }
             if r.chance(0.3) {
-                push(&mut sub, "--sample", choice(r, &["grid", "random", "lhs"], &["x"]));
+                push(
+                    &mut sub,
+                    "--sample",
+                    choice(r, &["grid", "random", "lhs"], &["x"]),
+                );
                 push(&mut sub, "--samples", num(r, &["1", "3", "5"]));
             }
             if r.chance(0.2) {
@@ -678,7 +785,11 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
                 push(&mut sub, "--jobs", num(r, &["1", "2"]));
             }
             if r.chance(0.2) {
-                push(&mut sub, "--shard", choice(r, &["1/2", "2/2"], &["0/2", "3/2", "1/0", "x"]));
+                push(
+                    &mut sub,
+                    "--shard",
+                    choice(r, &["1/2", "2/2"], &["0/2", "3/2", "1/0", "x"]),
+                );
             }
             if r.chance(0.95) {
                 push(&mut sub, "--csv", out_path(r, &["csv"]));
@@ -686,13 +797,30 @@ fn gen_case(r: &mut Rng) -> FuzzCase {
         }
         "report" => {
             if r.chance(0.95) {
-                let d = r.pick(if r.1 > 0.0 { &["rep", "rep", "existsdir", "nodir/rep", "-", "", "exists.csv", "."][..] } else { &["rep"][..] });
+                let d = r.pick(if r.1 > 0.0 {
+                    &[
+                        "rep",
+                        "rep",
+                        "existsdir",
+                        "nodir/rep",
+                        "-",
+                        "",
+                        "exists.csv",
+                        ".",
+                    ][..]
+                } else {
+                    &["rep"][..]
+                });
                 push(&mut sub, "--out", d.to_string());
             }
         }
         "completions" => {
             sub.truncate(1);
-            sub.push(choice(r, &["bash", "zsh", "fish", "elvish", "powershell"], &["tcsh"]));
+            sub.push(choice(
+                r,
+                &["bash", "zsh", "fish", "elvish", "powershell"],
+                &["tcsh"],
+            ));
         }
         _ => unreachable!(),
     }
@@ -739,14 +867,20 @@ fn run_in(dir: &Path, args: &[String], devfull: bool) -> Outcome {
     cmd.arg(format!("--as={}", mem_mb * 1024 * 1024))
         .arg("--core=0")
         .arg("--")
-        .arg(std::env::var_os("FLEXWING_FUZZ_BIN").unwrap_or_else(|| env!("CARGO_BIN_EXE_flexwing").into()))
+        .arg(
+            std::env::var_os("FLEXWING_FUZZ_BIN")
+                .unwrap_or_else(|| env!("CARGO_BIN_EXE_flexwing").into()),
+        )
         .args(args)
         .current_dir(dir)
         .env_remove("RUST_BACKTRACE")
         .stdin(Stdio::null())
         .stderr(Stdio::piped());
     if devfull {
-        let f = std::fs::OpenOptions::new().write(true).open("/dev/full").expect("/dev/full");
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full");
         cmd.stdout(Stdio::from(f));
     } else {
         cmd.stdout(Stdio::piped());
@@ -779,7 +913,9 @@ fn run_in(dir: &Path, args: &[String], devfull: bool) -> Outcome {
         std::thread::sleep(Duration::from_millis(5));
     };
     let millis = start.elapsed().as_millis();
-    let stdout = out_reader.map(|h| h.join().unwrap_or_default()).unwrap_or_default();
+    let stdout = out_reader
+        .map(|h| h.join().unwrap_or_default())
+        .unwrap_or_default();
     let stderr = String::from_utf8_lossy(&err_reader.join().unwrap_or_default()).into_owned();
     Outcome {
         code: status.code(),
@@ -829,7 +965,14 @@ fn prepare_dir(case: &FuzzCase) -> tempfile::TempDir {
     for (name, text) in &case.files {
         std::fs::write(dir.path().join(name), text).expect("write case file");
     }
-    for name in ["exists.csv", "exists.json", "exists.svg", "exists.png", "exists.npz", "exists.mat"] {
+    for name in [
+        "exists.csv",
+        "exists.json",
+        "exists.svg",
+        "exists.png",
+        "exists.npz",
+        "exists.mat",
+    ] {
         std::fs::write(dir.path().join(name), "keep\n").expect("write");
     }
     std::fs::create_dir(dir.path().join("existsdir")).expect("mkdir");
@@ -882,12 +1025,15 @@ fn csv_descending(text: &str) -> Option<String> {
 
 fn json_check(v: &Value, path: &str, found: &mut Vec<String>) {
     match v {
-        Value::Number(n) => {
-            if n.as_f64().is_some_and(|x| !x.is_finite()) {
-                found.push(format!("{path}: {n}"));
-            }
+        Value::Number(n) if n.as_f64().is_some_and(|x| !x.is_finite()) => {
+            found.push(format!("{path}: {n}"));
         }
-        Value::String(s) if matches!(s.as_str(), "NaN" | "nan" | "inf" | "-inf" | "Infinity" | "-Infinity") => {
+        Value::String(s)
+            if matches!(
+                s.as_str(),
+                "NaN" | "nan" | "inf" | "-inf" | "Infinity" | "-Infinity"
+            ) =>
+        {
             found.push(format!("{path}: \"{s}\""));
         }
         Value::Array(a) => {
@@ -901,9 +1047,15 @@ fn json_check(v: &Value, path: &str, found: &mut Vec<String>) {
             }
             // Mode lists ascend.
             if let Some(Value::Array(modes)) = o.get("modes") {
-                let w: Vec<f64> = modes.iter().filter_map(|m| m.get("omega_rad_s")?.as_f64()).collect();
+                let w: Vec<f64> = modes
+                    .iter()
+                    .filter_map(|m| m.get("omega_rad_s")?.as_f64())
+                    .collect();
                 if let Some(p) = w.windows(2).find(|p| p[1] < p[0]) {
-                    found.push(format!("{path}.modes: omega_rad_s {} then {} (not ascending)", p[0], p[1]));
+                    found.push(format!(
+                        "{path}.modes: omega_rad_s {} then {} (not ascending)",
+                        p[0], p[1]
+                    ));
                 }
             }
         }
@@ -915,14 +1067,20 @@ fn json_check(v: &Value, path: &str, found: &mut Vec<String>) {
 fn check_output_file(p: &Path, found: &mut Vec<(String, String)>) {
     let name = p.display().to_string();
     let Ok(meta) = std::fs::metadata(p) else {
-        found.push(("output-missing".into(), format!("{name} not written on exit 0")));
+        found.push((
+            "output-missing".into(),
+            format!("{name} not written on exit 0"),
+        ));
         return;
     };
     if meta.is_dir() {
         let index = p.join("index.html");
         match std::fs::read_to_string(&index) {
             Ok(t) if t.contains("<html") || t.contains("<!DOCTYPE") || t.contains("<!doctype") => {}
-            _ => found.push(("output-format".into(), format!("{name}/index.html missing or not HTML"))),
+            _ => found.push((
+                "output-format".into(),
+                format!("{name}/index.html missing or not HTML"),
+            )),
         }
         if let Ok(rd) = std::fs::read_dir(p) {
             for e in rd.flatten() {
@@ -938,7 +1096,11 @@ fn check_output_file(p: &Path, found: &mut Vec<(String, String)>) {
         found.push(("output-empty".into(), format!("{name} is empty on exit 0")));
         return;
     }
-    let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = p
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let text = String::from_utf8_lossy(&bytes);
     match ext.as_str() {
         "csv" => {
@@ -976,12 +1138,17 @@ fn check_output_file(p: &Path, found: &mut Vec<(String, String)>) {
 }
 
 /// All oracles on one run. Returns (oracle, detail) pairs; empty when the run is clean.
-fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &Path, o: &Outcome) -> Vec<(String, String)> {
+fn oracles(
+    case: &FuzzCase,
+    before: &BTreeMap<PathBuf, Option<Vec<u8>>>,
+    dir: &Path,
+    o: &Outcome,
+) -> Vec<(String, String)> {
     let mut found: Vec<(String, String)> = Vec::new();
     let after = snapshot(dir);
     let force = case.args.iter().any(|a| a == "--force");
-    let clap_usage = o.stderr.contains("For more information, try '--help'")
-        || o.stderr.contains("\nUsage: ");
+    let clap_usage =
+        o.stderr.contains("For more information, try '--help'") || o.stderr.contains("\nUsage: ");
     if o.timed_out {
         found.push(("timeout".into(), format!("killed after {} ms", o.millis)));
     } else if let Some(s) = o.signal {
@@ -992,11 +1159,19 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
         found.push(("exit-code".into(), format!("exit {c}")));
     }
     if o.stderr.contains("panicked") || o.stderr.contains("RUST_BACKTRACE") {
-        let line = o.stderr.lines().find(|l| l.contains("panicked")).unwrap_or("").to_string();
+        let line = o
+            .stderr
+            .lines()
+            .find(|l| l.contains("panicked"))
+            .unwrap_or("")
+            .to_string();
         found.push(("panic".into(), line));
     }
     if o.stderr.contains("memory allocation") {
-        found.push(("alloc-abort".into(), o.stderr.lines().next().unwrap_or("").to_string()));
+        found.push((
+            "alloc-abort".into(),
+            o.stderr.lines().next().unwrap_or("").to_string(),
+        ));
     }
     // After the harness's own SIGKILL (over the time bound) a temporary file may remain: SIGKILL
     // cannot be caught; the timeout is the finding.
@@ -1010,11 +1185,17 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
         let lines: Vec<&str> = o.stderr.lines().filter(|l| !l.trim().is_empty()).collect();
         let errs = lines.iter().filter(|l| l.starts_with("error:")).count();
         if errs != 1 || !lines.last().is_some_and(|l| l.starts_with("error:")) {
-            found.push(("exit2-not-one-line".into(), o.stderr.trim_end().replace('\n', "⏎")));
+            found.push((
+                "exit2-not-one-line".into(),
+                o.stderr.trim_end().replace('\n', "⏎"),
+            ));
         }
     }
     if o.code == Some(1) && !o.stderr.contains("error") && !case.devfull {
-        found.push(("exit1-silent".into(), o.stderr.trim_end().replace('\n', "⏎")));
+        found.push((
+            "exit1-silent".into(),
+            o.stderr.trim_end().replace('\n', "⏎"),
+        ));
     }
     if failed {
         // With --force an output that replaced an existing one stays replaced after a later
@@ -1031,7 +1212,9 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
             }
             match before.get(p) {
                 None => found.push(("left-on-failure".into(), p.display().to_string())),
-                Some(b) if b != v => found.push(("changed-on-failure".into(), p.display().to_string())),
+                Some(b) if b != v => {
+                    found.push(("changed-on-failure".into(), p.display().to_string()))
+                }
                 _ => {}
             }
         }
@@ -1076,7 +1259,9 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
                 && !case.args.iter().any(|a| a == "completions")
             {
                 let word = text
-                    .split(|c: char| c.is_whitespace() || c == ',' || c == '=' || c == '(' || c == ')')
+                    .split(|c: char| {
+                        c.is_whitespace() || c == ',' || c == '=' || c == '(' || c == ')'
+                    })
                     .find(|w| {
                         let w = w.trim_end_matches(['s', '%']).to_ascii_lowercase();
                         matches!(w.as_str(), "nan" | "inf" | "-inf" | "+inf")
@@ -1090,7 +1275,9 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
         // A finished sweep run again (no --force) resumes with nothing to do: exit 0, the CSV
         // unchanged.
         if case.args.iter().any(|a| a == "sweep") && !force && !case.devfull {
-            let csv = named.iter().find(|p| p.ends_with(".csv") || !p.contains('.'));
+            let csv = named
+                .iter()
+                .find(|p| p.ends_with(".csv") || !p.contains('.'));
             if let Some(csv) = csv {
                 let before_csv = std::fs::read(dir.join(csv)).ok();
                 let again = run_in(dir, &case.args, false);
@@ -1098,10 +1285,17 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
                 if again.code != Some(0) {
                     found.push((
                         "sweep-resume".into(),
-                        format!("rerun exit {:?}: {}", again.code, again.stderr.lines().last().unwrap_or("")),
+                        format!(
+                            "rerun exit {:?}: {}",
+                            again.code,
+                            again.stderr.lines().last().unwrap_or("")
+                        ),
                     ));
                 } else if before_csv != after_csv {
-                    found.push(("sweep-resume".into(), "rerun of a finished sweep changed its CSV".into()));
+                    found.push((
+                        "sweep-resume".into(),
+                        "rerun of a finished sweep changed its CSV".into(),
+                    ));
                 }
             }
         }
@@ -1109,7 +1303,10 @@ fn oracles(case: &FuzzCase, before: &BTreeMap<PathBuf, Option<Vec<u8>>>, dir: &P
             // A success with stdout on /dev/full is right only if nothing was printed.
             let again = run_in(dir, &case.args, false);
             if !again.stdout.is_empty() && again.code == Some(0) {
-                found.push(("write-error-ignored".into(), "exit 0 with stdout on /dev/full".into()));
+                found.push((
+                    "write-error-ignored".into(),
+                    "exit 0 with stdout on /dev/full".into(),
+                ));
             }
         }
     }
@@ -1138,22 +1335,44 @@ const PENDING: &[Pending] = &[
         matches!(oracle, "alloc-abort" | "signal")
     }),
     // §5: step counts, grids and signal windows: slow or hung runs of huge sizes.
-    ("§5 sizes: huge counts run (slowly) instead of being refused", |a, oracle, _d| {
-        oracle == "timeout"
-            && (a.contains("1e7") || a.contains("1e20") || a.contains("99999999") || a.contains("4294967296") || a.contains("1e308") || a.contains("18446744073709551616") || a.contains("1e-308") || a.contains("1e-320"))
-    }),
+    (
+        "§5 sizes: huge counts run (slowly) instead of being refused",
+        |a, oracle, _d| {
+            oracle == "timeout"
+                && (a.contains("1e7")
+                    || a.contains("1e20")
+                    || a.contains("99999999")
+                    || a.contains("4294967296")
+                    || a.contains("1e308")
+                    || a.contains("18446744073709551616")
+                    || a.contains("1e-308")
+                    || a.contains("1e-320"))
+        },
+    ),
     // §5: messages that print Debug text or several lines.
-    ("§5 Debug text / multi-line messages", |_a, oracle, _d| oracle == "exit2-not-one-line"),
+    ("§5 Debug text / multi-line messages", |_a, oracle, _d| {
+        oracle == "exit2-not-one-line"
+    }),
 ];
 
-fn pending(case: &FuzzCase, found: &[(String, String)], oracle: &str, detail: &str) -> Option<&'static str> {
+fn pending(
+    case: &FuzzCase,
+    found: &[(String, String)],
+    oracle: &str,
+    detail: &str,
+) -> Option<&'static str> {
     let a = case.args.join(" ");
     // An allocation abort also shows as a signal, the runtime's backtrace note and the
     // temporary files the abort could not remove: one §5 finding.
-    if found.iter().any(|(o, _)| o == "alloc-abort") && matches!(oracle, "panic" | "signal" | "tmp-left") {
+    if found.iter().any(|(o, _)| o == "alloc-abort")
+        && matches!(oracle, "panic" | "signal" | "tmp-left")
+    {
         return Some(PENDING[0].0);
     }
-    PENDING.iter().find(|(_, f)| f(&a, oracle, detail)).map(|(id, _)| *id)
+    PENDING
+        .iter()
+        .find(|(_, f)| f(&a, oracle, detail))
+        .map(|(id, _)| *id)
 }
 
 fn case_json(case: &FuzzCase, o: &Outcome, found: &[(String, String)]) -> Value {
@@ -1171,10 +1390,14 @@ fn case_json(case: &FuzzCase, o: &Outcome, found: &[(String, String)]) -> Value 
 fn fuzz_cli_random() {
     let seed: u64 = env_num("FLEXWING_FUZZ_SEED").unwrap_or(1);
     let seconds: Option<u64> = env_num("FLEXWING_FUZZ_SECONDS");
-    let cases: u64 = env_num("FLEXWING_FUZZ_CASES").unwrap_or(if seconds.is_some() { u64::MAX } else { 1500 });
-    let findings_dir = std::env::var("FLEXWING_FUZZ_FINDINGS").map(PathBuf::from).unwrap_or_else(|_| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../target/fuzz-findings/{seed}"))
-    });
+    let cases: u64 =
+        env_num("FLEXWING_FUZZ_CASES").unwrap_or(if seconds.is_some() { u64::MAX } else { 1500 });
+    let findings_dir = std::env::var("FLEXWING_FUZZ_FINDINGS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join(format!("../../target/fuzz-findings/{seed}"))
+        });
     let mut r = Rng::new(seed);
     let start = Instant::now();
     let mut n = 0u64;
@@ -1197,12 +1420,30 @@ fn fuzz_cli_random() {
             );
         }
         *by_exit
-            .entry(o.code.map_or_else(|| format!("sig{}", o.signal.unwrap_or(0)), |c| c.to_string()))
+            .entry(o.code.map_or_else(
+                || format!("sig{}", o.signal.unwrap_or(0)),
+                |c| c.to_string(),
+            ))
             .or_default() += 1;
         let cmd = case
             .args
             .iter()
-            .find(|a| ["modes", "check", "statespace", "frf", "simulate", "flutter", "ase", "matrices", "sweep", "report", "completions"].contains(&a.as_str()))
+            .find(|a| {
+                [
+                    "modes",
+                    "check",
+                    "statespace",
+                    "frf",
+                    "simulate",
+                    "flutter",
+                    "ase",
+                    "matrices",
+                    "sweep",
+                    "report",
+                    "completions",
+                ]
+                .contains(&a.as_str())
+            })
             .cloned()
             .unwrap_or_default();
         *by_cmd.entry(cmd).or_default() += 1;
@@ -1219,12 +1460,19 @@ fn fuzz_cli_random() {
         }
         let _ = std::fs::create_dir_all(&findings_dir);
         let file = findings_dir.join(format!("case-{n:06}.json"));
-        let _ = std::fs::write(&file, serde_json::to_string_pretty(&case_json(&case, &o, &found)).unwrap_or_default());
+        let _ = std::fs::write(
+            &file,
+            serde_json::to_string_pretty(&case_json(&case, &o, &found)).unwrap_or_default(),
+        );
         if !fresh.is_empty() {
             new_findings.push(format!(
                 "case {n} ({}): {}\n  argv: {:?}",
                 file.display(),
-                fresh.iter().map(|(a, b)| format!("{a}: {b}")).collect::<Vec<_>>().join("; "),
+                fresh
+                    .iter()
+                    .map(|(a, b)| format!("{a}: {b}"))
+                    .collect::<Vec<_>>()
+                    .join("; "),
                 case.args
             ));
         }
@@ -1233,11 +1481,18 @@ fn fuzz_cli_random() {
         "fuzz_cli: seed {seed}, {n} executions in {:.1} s; exits {by_exit:?}; commands {by_cmd:?}",
         start.elapsed().as_secs_f64()
     );
-    eprintln!("fuzz_cli: oracle hits {oracle_hits:?}; pending (other parts of issue 11) {pending_hits:?}");
+    eprintln!(
+        "fuzz_cli: oracle hits {oracle_hits:?}; pending (other parts of issue 11) {pending_hits:?}"
+    );
     for f in &new_findings {
         eprintln!("FINDING {f}");
     }
-    assert!(new_findings.is_empty(), "{} new findings (see above; corpus files in {})", new_findings.len(), findings_dir.display());
+    assert!(
+        new_findings.is_empty(),
+        "{} new findings (see above; corpus files in {})",
+        new_findings.len(),
+        findings_dir.display()
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1263,16 +1518,34 @@ fn corpus() -> Vec<CorpusEntry> {
     entries
         .into_iter()
         .map(|p| {
-            let v: Value = serde_json::from_str(&std::fs::read_to_string(&p).expect("read corpus file"))
-                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-            let args = v["args"].as_array().expect("args").iter().map(|a| a.as_str().expect("string arg").to_string()).collect();
+            let v: Value =
+                serde_json::from_str(&std::fs::read_to_string(&p).expect("read corpus file"))
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let args = v["args"]
+                .as_array()
+                .expect("args")
+                .iter()
+                .map(|a| a.as_str().expect("string arg").to_string())
+                .collect();
             let files = v["files"]
                 .as_object()
-                .map(|o| o.iter().map(|(k, t)| (k.clone(), t.as_str().unwrap_or("").to_string())).collect())
+                .map(|o| {
+                    o.iter()
+                        .map(|(k, t)| (k.clone(), t.as_str().unwrap_or("").to_string()))
+                        .collect()
+                })
                 .unwrap_or_default();
             CorpusEntry {
-                name: p.file_name().unwrap_or_default().to_string_lossy().into_owned(),
-                case: FuzzCase { args, files, devfull: v["devfull"].as_bool().unwrap_or(false) },
+                name: p
+                    .file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned(),
+                case: FuzzCase {
+                    args,
+                    files,
+                    devfull: v["devfull"].as_bool().unwrap_or(false),
+                },
                 expect: v["expect"].as_str().unwrap_or("any").to_string(),
                 pending: v["pending"].as_str().map(String::from),
             }
@@ -1287,10 +1560,19 @@ fn replay(entries: &[CorpusEntry]) -> Vec<String> {
         let code = o.code.map_or("signal".to_string(), |c| c.to_string());
         let mut problems: Vec<String> = found.iter().map(|(a, b)| format!("{a}: {b}")).collect();
         if e.expect != "any" && !e.expect.split('|').any(|x| x == code) {
-            problems.push(format!("exit {code}, expected {}; stderr: {}", e.expect, o.stderr.trim_end()));
+            problems.push(format!(
+                "exit {code}, expected {}; stderr: {}",
+                e.expect,
+                o.stderr.trim_end()
+            ));
         }
         if !problems.is_empty() {
-            failures.push(format!("{}: {}\n  argv: {:?}", e.name, problems.join("; "), e.case.args));
+            failures.push(format!(
+                "{}: {}\n  argv: {:?}",
+                e.name,
+                problems.join("; "),
+                e.case.args
+            ));
         }
     }
     failures
@@ -1300,10 +1582,17 @@ fn replay(entries: &[CorpusEntry]) -> Vec<String> {
 /// oracles and exits as recorded.
 #[test]
 fn fuzz_corpus_replay() {
-    let entries: Vec<_> = corpus().into_iter().filter(|e| e.pending.is_none()).collect();
+    let entries: Vec<_> = corpus()
+        .into_iter()
+        .filter(|e| e.pending.is_none())
+        .collect();
     assert!(!entries.is_empty());
     let failures = replay(&entries);
-    assert!(failures.is_empty(), "corpus regressions:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "corpus regressions:\n{}",
+        failures.join("\n")
+    );
 }
 
 /// The corpus inputs whose defects another part of issue 11 fixes (§5 sizes and inputs, §2):
@@ -1312,12 +1601,19 @@ fn fuzz_corpus_replay() {
 #[test]
 #[ignore = "defects fixed by issue 11 §5/§2, being merged separately"]
 fn fuzz_corpus_pending() {
-    let entries: Vec<_> = corpus().into_iter().filter(|e| e.pending.is_some()).collect();
+    let entries: Vec<_> = corpus()
+        .into_iter()
+        .filter(|e| e.pending.is_some())
+        .collect();
     let failures = replay(&entries);
     for e in &entries {
         eprintln!("pending {}: {}", e.name, e.pending.as_deref().unwrap_or(""));
     }
-    assert!(failures.is_empty(), "still failing:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "still failing:\n{}",
+        failures.join("\n")
+    );
 }
 
 /// The oracles themselves: a non-finite CSV field, a descending mode table and a non-one-line
@@ -1330,7 +1626,11 @@ fn fuzz_oracles_detect() {
     assert!(csv_descending("index,name,omega_rad_s\n1,1B,5\n2,1T,3\n").is_some());
     assert!(csv_descending("index,name,omega_rad_s\n1,1B,3\n2,1T,5\n").is_none());
     let mut f = Vec::new();
-    json_check(&json!({"modes": [{"omega_rad_s": 2.0}, {"omega_rad_s": 1.0}]}), "$", &mut f);
+    json_check(
+        &json!({"modes": [{"omega_rad_s": 2.0}, {"omega_rad_s": 1.0}]}),
+        "$",
+        &mut f,
+    );
     assert_eq!(f.len(), 1);
     let mut r = Rng::new(7);
     for _ in 0..200 {

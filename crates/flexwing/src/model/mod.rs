@@ -514,7 +514,7 @@ fn validate_flight(a: &AeroSpec) -> Result<Flight, InputError> {
         (speed_min_m_s, "aero.speed_min"),
         (speed_max_m_s, "aero.speed_max"),
     ] {
-        if v > MAX_SPEED_M_S || v < MIN_SPEED_M_S {
+        if !(MIN_SPEED_M_S..=MAX_SPEED_M_S).contains(&v) {
             return Err(InputError::new(
                 field,
                 format!("must be within {MIN_SPEED_M_S}..={MAX_SPEED_M_S} m/s, got {v} m/s"),
