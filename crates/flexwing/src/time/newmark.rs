@@ -141,5 +141,9 @@ pub fn run(setup: &NewmarkSetup<'_>, u: &[Vec<f64>]) -> Result<(Vec<Vec<f64>>, V
         q = qn;
         acc = an;
     }
+    // As the exact methods: a non-finite sample (an input of 1e308, an unstable system) is a
+    // failed analysis, never a CSV of NaN.
+    let labels: Vec<String> = setup.outputs.iter().map(|o| o.label.clone()).collect();
+    super::check_finite_history(&y, &labels, "Newmark simulation")?;
     Ok((y, energy))
 }
