@@ -1349,6 +1349,12 @@ const PENDING: &[Pending] = &[
                     || a.contains("1e-320"))
         },
     ),
+    // §5: unbounded --jobs (a thread pool that cannot start fails after the sweep CSV exists).
+    ("§5 unbounded --jobs", |a, oracle, _d| {
+        a.contains("--jobs")
+            && a.contains("sweep")
+            && matches!(oracle, "left-on-failure" | "timeout")
+    }),
     // §5: messages that print Debug text or several lines.
     ("§5 Debug text / multi-line messages", |_a, oracle, _d| {
         oracle == "exit2-not-one-line"

@@ -71,11 +71,20 @@ pub fn parse_grid(text: &str, flag: &str) -> Result<Vec<f64>, InputError> {
             "START must be > 0 for a log grid (>= 0 for lin), got {start}"
         )));
     }
+    // STOP/START overflows for a START near the bottom of the double range (1e-308:100): then
+    // the spacing is taken in logarithms, which stay finite.
+    let ratio = stop / start;
     Ok((0..points)
         .map(|k| {
             let f = k as f64 / (points - 1) as f64;
-            if log {
-                start * (stop / start).powf(f)
+            if log && ratio.is_finite() {
+                start * ratio.powf(f)
+            } else if log && k == 0 {
+                start
+            } else if log && k == points - 1 {
+                stop
+            } else if log {
+                (start.ln() + (stop.ln() - start.ln()) * f).exp()
             } else {
                 start + (stop - start) * f
             }
