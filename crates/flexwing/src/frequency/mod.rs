@@ -76,11 +76,20 @@ pub fn parse_grid(text: &str, flag: &str) -> Result<Vec<f64>, InputError> {
             "START must be > 0 for a log grid (>= 0 for lin), got {start}"
         )));
     }
+    // STOP/START overflows for a START near the bottom of the double range (1e-308:100): then
+    // the spacing is taken in logarithms, which stay finite.
+    let ratio = stop / start;
     Ok((0..points)
         .map(|k| {
             let f = k as f64 / (points - 1) as f64;
-            if log {
-                start * (stop / start).powf(f)
+            if log && ratio.is_finite() {
+                start * ratio.powf(f)
+            } else if log && k == 0 {
+                start
+            } else if log && k == points - 1 {
+                stop
+            } else if log {
+                (start.ln() + (stop.ln() - start.ln()) * f).exp()
             } else {
                 start + (stop - start) * f
             }
@@ -701,7 +710,8 @@ impl Frf {
         }
         peaks
     }
-    /// CSV: `omega_rad_s,f_hz`, then per channel `re`, `im`, `mag`, `mag_db`, `phase_deg`.
+    /// CSV: `omega_rad_s,f_hz`, then per channel `re`, `im`, `mag`, `mag_db`, `phase_deg`;
+    /// `mag_db` is empty where the response is exactly zero.
     pub fn table(&self) -> crate::io::Table {
         let mut headers = vec!["omega_rad_s".to_string(), "f_hz".to_string()];
         let mut cols: Vec<Vec<f64>> = Vec::new();
@@ -727,7 +737,15 @@ impl Frf {
                 format!("{w}"),
                 format!("{}", w / (2.0 * std::f64::consts::PI)),
             ];
-            row.extend(cols.iter().map(|c| format!("{:e}", c[k])));
+            // An exactly zero response (an uncoupled pair) has no dB value: an empty cell, as
+            // JSON's null, never "-inf".
+            row.extend(cols.iter().map(|c| {
+                if c[k].is_finite() {
+                    format!("{:e}", c[k])
+                } else {
+                    String::new()
+                }
+            }));
             t.rows.push(row);
         }
         t

@@ -344,5 +344,9 @@ pub fn run_dense(
         q = qn;
         acc = an;
     }
+    // As the exact methods: a non-finite sample (an input of 1e308, an unstable system) is a
+    // failed analysis, never a CSV of NaN.
+    let labels: Vec<String> = setup.outputs.iter().map(|o| o.label.clone()).collect();
+    super::check_finite_history(&y, &labels, "Newmark simulation")?;
     Ok((y, energy))
 }
