@@ -1330,9 +1330,11 @@ fn exercise(case: &FuzzCase) -> (Outcome, Vec<(String, String)>) {
 type Pending = (&'static str, fn(&str, &str, &str) -> bool);
 
 const PENDING: &[Pending] = &[
-    // §5: accepted sizes abort with "memory allocation failed" / are killed beyond the bound.
-    ("§5 memory estimate before allocating", |_a, oracle, _d| {
-        matches!(oracle, "alloc-abort" | "signal")
+    // Left from §5: a flutter sweep's workers each reserve 2 × L3 of address space in faer's
+    // gemm (≈ 960 MiB here), which a 4 GiB address-space bound cannot hold. Other sizes are
+    // estimated before allocating (flexwing::limits) and no longer pending.
+    ("§5 memory estimate before allocating", |a, oracle, _d| {
+        a.contains("sweep") && matches!(oracle, "alloc-abort" | "signal")
     }),
     // §5: step counts, grids and signal windows: slow or hung runs of huge sizes.
     (

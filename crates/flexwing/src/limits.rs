@@ -2,8 +2,9 @@
 //! "memory allocation failed" (an abort): a request whose estimate exceeds the limit is refused
 //! as bad input (exit 2) with the estimate and the limit.
 //!
-//! The limit is the machine's available memory, `MemAvailable` in `/proc/meminfo`, read once;
-//! where it cannot be read, [`FALLBACK_LIMIT_BYTES`]. The environment variable
+//! The limit is the machine's available memory, `MemAvailable` in `/proc/meminfo`, or the
+//! process's address-space limit (`/proc/self/limits`) where that is smaller, read once; where
+//! neither can be read, [`FALLBACK_LIMIT_BYTES`]. The environment variable
 //! `FLEXWING_MEMORY_LIMIT_MIB` sets it explicitly (batch jobs, tests). The estimates are
 //! deliberately round upper bounds of what was measured:
 //!
@@ -22,7 +23,8 @@ pub const BYTES_PER_POINT_PER_AXIS: f64 = 8.0;
 /// The limit where `/proc/meminfo` is unavailable: 8 GiB.
 pub const FALLBACK_LIMIT_BYTES: f64 = 8.0 * 1024.0 * 1024.0 * 1024.0;
 
-/// The memory limit (bytes): `FLEXWING_MEMORY_LIMIT_MIB`, else `MemAvailable`, else 8 GiB.
+/// The memory limit (bytes): `FLEXWING_MEMORY_LIMIT_MIB`, else the smaller of `MemAvailable`
+/// and the address-space limit, else 8 GiB.
 pub fn limit_bytes() -> f64 {
     static LIMIT: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
     *LIMIT.get_or_init(|| {
@@ -33,7 +35,7 @@ pub fn limit_bytes() -> f64 {
         {
             return mib * 1024.0 * 1024.0;
         }
-        std::fs::read_to_string("/proc/meminfo")
+        let available = std::fs::read_to_string("/proc/meminfo")
             .ok()
             .and_then(|text| {
                 text.lines()
@@ -46,8 +48,22 @@ pub fn limit_bytes() -> f64 {
                             .ok()
                     })
             })
-            .map_or(FALLBACK_LIMIT_BYTES, |kb| kb * 1024.0)
+            .map_or(FALLBACK_LIMIT_BYTES, |kb| kb * 1024.0);
+        // A process address-space limit (`ulimit -v`, `prlimit --as`) binds before the machine's
+        // memory does: the smaller of the two.
+        address_space_limit().map_or(available, |a| available.min(a))
     })
+}
+
+/// The soft `Max address space` of `/proc/self/limits` (bytes), when one is set.
+fn address_space_limit() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = text.lines().find(|l| l.starts_with("Max address space"))?;
+    line["Max address space".len()..]
+        .split_whitespace()
+        .next()?
+        .parse::<f64>()
+        .ok()
 }
 
 /// A size in bytes for messages: `1.5 GiB`, `300 MiB`.

@@ -167,7 +167,9 @@ impl Signal {
                 duration_s, t0_s, ..
             } => (*t0_s, t0_s + duration_s, "1-cos pulse"),
             Signal::Samples { t_s, .. } => (t_s[0], t_s[t_s.len() - 1], "signal file"),
-            Signal::Sine { .. } | Signal::Step { .. } => return Ok(()),
+            // A step from t0 on: it needs one sample at or after t0 within the run.
+            Signal::Step { t0_s, .. } => (*t0_s, f64::INFINITY, "step"),
+            Signal::Sine { .. } => return Ok(()),
         };
         // The first sample at or after the start, and whether it is inside the window.
         let k = (start / dt).ceil().max(0.0);
