@@ -239,6 +239,31 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .hint("use another file, or --force to start this sweep afresh in it")
         .into());
     }
+    // A resumed row must hold this sweep's axis values for its point (exactly: they are written
+    // as shortest round-trip numbers), or it is another sweep's row or an edited one.
+    let mut resumed_rows: Vec<(&String, &Vec<String>)> = journal.rows.iter().collect();
+    resumed_rows.sort();
+    for (point, cells) in resumed_rows {
+        let Ok(p) = point.parse::<usize>() else {
+            continue;
+        };
+        for (k, ax) in axes.iter().enumerate() {
+            let cell = cells.get(1 + k).map_or("", String::as_str);
+            if cell.parse::<f64>().ok() != Some(pts[p][k]) {
+                return Err(InputError::new(
+                    "--csv",
+                    format!(
+                        "'{}': the row of point {p} has {} = '{cell}', this sweep's point {p} has {}",
+                        a.csv.display(),
+                        ax.path,
+                        pts[p][k]
+                    ),
+                )
+                .hint("use another file, or --force to start this sweep afresh in it")
+                .into());
+            }
+        }
+    }
     let todo: Vec<usize> = (0..pts.len())
         .filter(|&p| shard.owns(p) && !journal.done.contains(&p.to_string()))
         .collect();

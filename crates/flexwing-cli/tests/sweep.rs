@@ -344,3 +344,47 @@ fn flutter_sweep_columns_never_read_as_no_flutter() {
         }
     }
 }
+
+/// Review of issue 11 §4: a resumed row was trusted by its point number alone; a row whose axis
+/// value is not this sweep's (edited, or from another sweep with the same fingerprint) is refused
+/// with the point, the axis and both values.
+#[test]
+fn a_resumed_row_must_hold_this_sweeps_axis_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let args = [
+        "sweep",
+        "--set",
+        "segment.1.m=0.8:1.0:3",
+        "--analysis",
+        "modes",
+        "--csv",
+        csv.to_str().unwrap(),
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let edited: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("1,") {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f[1] = "999";
+                f.join(",")
+            } else {
+                l.to_string()
+            }
+        })
+        .map(|l| l + "\n")
+        .collect();
+    std::fs::write(&csv, &edited).unwrap();
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("point 1"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("999"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), edited);
+    // Unedited, the same sweep resumes with nothing to do.
+    std::fs::write(&csv, &text).unwrap();
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

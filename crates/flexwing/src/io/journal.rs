@@ -76,6 +76,9 @@ pub struct Journal {
     file: File,
     /// Values of the first column already in the file.
     pub done: HashSet<String>,
+    /// The complete rows already in the file, by their first column (the caller checks their
+    /// other cells against what it would write: a resumed row must be this sweep's).
+    pub rows: HashMap<String, Vec<String>>,
 }
 
 fn io_err(path: &Path, e: std::io::Error) -> Error {
@@ -144,6 +147,7 @@ impl Journal {
         // A file cut while its first line was written is a sweep that never started.
         let unstarted = complete == 0 && first.starts_with(text.as_str());
         let mut done = HashSet::new();
+        let mut rows = HashMap::new();
         if fresh || text.is_empty() || unstarted {
             f.set_len(0).map_err(|e| io_err(path, e))?;
             f.seek(std::io::SeekFrom::Start(0))
@@ -206,6 +210,7 @@ impl Journal {
                         path: path.to_path_buf(),
                         file: f,
                         done,
+                        rows,
                     });
                 }
             }
@@ -232,6 +237,10 @@ impl Journal {
                     ));
                 }
                 done.insert(point.to_string());
+                rows.insert(
+                    point.to_string(),
+                    fields.iter().map(|s| s.to_string()).collect(),
+                );
             }
             if complete < text.len() {
                 // A row cut by a kill: drop it (it will be computed again).
@@ -244,6 +253,7 @@ impl Journal {
             path: path.to_path_buf(),
             file: f,
             done,
+            rows,
         })
     }
 
