@@ -38,19 +38,26 @@ pub fn goland(n_modes: usize) -> Goland {
     Goland { model, modes, aero }
 }
 
+impl Goland {
+    /// The undamped flutter problem at density `rho` (kg/m³).
+    pub fn problem(&self, rho: f64) -> FlutterProblem<'_> {
+        let n = self.modes.len();
+        FlutterProblem {
+            aero: &self.aero,
+            modes: &self.modes,
+            damping: faer::Mat::zeros(n, n),
+            g: 0.0,
+            rho,
+        }
+    }
+}
+
 /// Goland wing, strip theory, sea level (Goland 1945; Goland & Luke 1949): flutter at
 /// 137.2 m/s (1 %) and 70.7 rad/s (2 %); p-k and k methods agree at the flutter point (0.1 %).
 #[test]
 fn goland_flutter_speed_and_frequency() {
     let g = goland(10);
-    let n = g.modes.len();
-    let p = FlutterProblem {
-        aero: &g.aero,
-        modes: &g.modes,
-        damping: faer::Mat::zeros(n, n),
-        g: 0.0,
-        rho: 1.225,
-    };
+    let p = g.problem(1.225);
     let speeds: Vec<f64> = (0..=50).map(|i| 100.0 + 2.0 * i as f64).collect();
     let pts = p.pk(&speeds, 1e-3).unwrap().points;
     let f = &pts[0];
@@ -105,14 +112,7 @@ fn goland_divergence_matches_uniform_wing_formula() {
 #[test]
 fn no_air_no_aeroelasticity() {
     let g = goland(6);
-    let n = g.modes.len();
-    let p = FlutterProblem {
-        aero: &g.aero,
-        modes: &g.modes,
-        damping: faer::Mat::zeros(n, n),
-        g: 0.0,
-        rho: 0.0,
-    };
+    let p = g.problem(0.0);
     let r = p.pk(&[50.0, 150.0, 250.0], 1e-3).unwrap();
     assert!(r.stable_everywhere(), "{:?}", r.findings);
     let (branches, pts) = (r.branches, r.points);
@@ -249,14 +249,7 @@ fn pk_real_root_crosses_zero_at_the_divergence_speed() {
         .speed(1.225)
         .unwrap()
         .unwrap();
-    let nm = g.modes.len();
-    let p = FlutterProblem {
-        aero: &g.aero,
-        modes: &g.modes,
-        damping: faer::Mat::zeros(nm, nm),
-        g: 0.0,
-        rho: 1.225,
-    };
+    let p = g.problem(1.225);
     // From low speed, so the branches are followed continuously from the structural modes.
     let speeds: Vec<f64> = (0..=250).map(|i| 50.0 + i as f64).collect();
     let branches = p.pk(&speeds, 1e-3).unwrap().branches;
@@ -287,14 +280,7 @@ fn pk_real_root_crosses_zero_at_the_divergence_speed() {
 fn goland_coarse_grid_finds_the_fine_grid_flutter_speed() {
     use flexwing::aero::Finding;
     let g = goland(10);
-    let n = g.modes.len();
-    let p = FlutterProblem {
-        aero: &g.aero,
-        modes: &g.modes,
-        damping: faer::Mat::zeros(n, n),
-        g: 0.0,
-        rho: 1.225,
-    };
+    let p = g.problem(1.225);
     let fine: Vec<f64> = (0..=50).map(|i| 100.0 + 2.0 * i as f64).collect();
     let f = p.pk(&fine, 1e-3).unwrap().points[0].clone();
     let coarse = p.pk(&[50.0, 112.5, 175.0, 237.5, 300.0], 1e-3).unwrap();
@@ -335,14 +321,7 @@ fn goland_coarse_grid_finds_the_fine_grid_flutter_speed() {
 fn goland_sweep_above_flutter_reports_branch_unstable_at_lowest_speed() {
     use flexwing::aero::Finding;
     let g = goland(10);
-    let n = g.modes.len();
-    let p = FlutterProblem {
-        aero: &g.aero,
-        modes: &g.modes,
-        damping: faer::Mat::zeros(n, n),
-        g: 0.0,
-        rho: 1.225,
-    };
+    let p = g.problem(1.225);
     let speeds: Vec<f64> = (0..16).map(|i| 150.0 + 10.0 * i as f64).collect();
     let pk = p.pk(&speeds, 1e-3).unwrap();
     assert!(pk.points.is_empty());
@@ -386,13 +365,7 @@ fn pk_branches_never_share_a_root_in_silence() {
     use flexwing::aero::Finding;
     let g = goland(10);
     let n = g.modes.len();
-    let p = FlutterProblem {
-        aero: &g.aero,
-        modes: &g.modes,
-        damping: faer::Mat::zeros(n, n),
-        g: 0.0,
-        rho: 1.225,
-    };
+    let p = g.problem(1.225);
     for start in [150.0, 200.0, 250.0] {
         let speeds: Vec<f64> = (0..3).map(|i| start + 25.0 * i as f64).collect();
         let pk = p.pk(&speeds, 1e-3).unwrap();
