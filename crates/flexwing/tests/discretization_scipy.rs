@@ -13,6 +13,8 @@
 //! K): measured 3.0e-7 on the chirp (scipy's cont2discrete: 2.6e-5 from the same reference),
 //! held to 1e-6; what remains is the reference's own loss on the highest modes.
 
+mod python_check;
+
 use std::process::Command;
 
 use flexwing::assembly::{assemble, channels, damping_matrix};
@@ -21,22 +23,9 @@ use flexwing::model::{Damping, overrides};
 use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{self, Hold};
 
-fn python_has_scipy() -> bool {
-    Command::new("python3")
-        .args(["-c", "import numpy, scipy"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false)
-}
-
 #[test]
 fn exact_discretization_matches_scipy_cont2discrete() {
-    if !python_has_scipy() {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must install numpy and scipy for the discretization check"
-        );
-        eprintln!("skipped: python3 with numpy and scipy not found");
+    if !python_check::scipy_available("the discretization check") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -2,6 +2,8 @@
 //! scipy.io.loadmat, hold identical A, B, C, D and labels. Needs python3 with numpy and scipy
 //! (CI installs them); when they are missing the test fails under CI and is skipped elsewhere.
 
+mod python_check;
+
 use std::process::Command;
 
 use flexwing::assembly::{assemble, channels, damping_matrix};
@@ -10,22 +12,9 @@ use flexwing::model::Model;
 use flexwing::statespace::{self, Coordinates};
 use flexwing::time::{Hold, discretize};
 
-fn python_has_scipy() -> bool {
-    Command::new("python3")
-        .args(["-c", "import numpy, scipy"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false)
-}
-
 #[test]
 fn npz_and_mat_round_trip_through_numpy_and_scipy() {
-    if !python_has_scipy() {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must install numpy and scipy for the export round trip"
-        );
-        eprintln!("skipped: python3 with numpy and scipy not found");
+    if !python_check::scipy_available("the export round trip") {
         return;
     }
     let model = Model::paper_wing();
