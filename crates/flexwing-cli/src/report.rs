@@ -634,7 +634,6 @@ fn modal_hysteretic_frf(
     outputs: &[flexwing::assembly::OutputChannel],
     omega: &[f64],
 ) -> Result<frequency::Frf, Error> {
-    use flexwing::assembly::Quantity;
     use flexwing::faer::c64;
     let phi = modes.shapes();
     let w2: Vec<f64> = modes.omega_rad_s.iter().map(|w| w * w).collect();
@@ -655,11 +654,7 @@ fn modal_hysteretic_frf(
                     x += c64::new(phi[(o.eq, m)] * phi[(inp.eq, m)], 0.0)
                         / c64::new(w2[m] - w * w, g * w2[m]);
                 }
-                let f = match o.quantity {
-                    Quantity::Disp => c64::new(1.0, 0.0),
-                    Quantity::Vel => c64::new(0.0, w),
-                    Quantity::Acc => c64::new(-w * w, 0.0),
-                };
+                let f = o.quantity.harmonic_factor(w);
                 h[r][j].push(f * x);
             }
         }

@@ -22,6 +22,15 @@ impl Quantity {
             Quantity::Acc => "acc",
         }
     }
+    /// The factor from displacement to this quantity in a harmonic response at ω (rad/s):
+    /// 1, iω, −ω².
+    pub fn harmonic_factor(self, omega_rad_s: f64) -> faer::c64 {
+        match self {
+            Quantity::Disp => faer::c64::new(1.0, 0.0),
+            Quantity::Vel => faer::c64::new(0.0, omega_rad_s),
+            Quantity::Acc => faer::c64::new(-omega_rad_s * omega_rad_s, 0.0),
+        }
+    }
 }
 
 /// A generalized force on one equation.

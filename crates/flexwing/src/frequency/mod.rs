@@ -198,11 +198,7 @@ pub fn response_with(
         for vals in chunk? {
             let w = omega[k];
             for (r, o) in outputs.iter().enumerate() {
-                let factor = match o.quantity {
-                    Quantity::Disp => c64::new(1.0, 0.0),
-                    Quantity::Vel => c64::new(0.0, w),
-                    Quantity::Acc => c64::new(-w * w, 0.0),
-                };
+                let factor = o.quantity.harmonic_factor(w);
                 for j in 0..inputs.len() {
                     let v = factor * vals[r * inputs.len() + j];
                     if !(v.re.is_finite() && v.im.is_finite()) {
@@ -560,20 +556,20 @@ impl<'a> BandSolver<'a> {
             low_rank: self.low_rank.cloned(),
         };
         let dm = DampingMatrix::Viscous(parts.to_dense());
-        let one = response_dense(s, &dm, inputs, outputs, &[omega])?;
-        // response_dense applies the output quantity; undo it (the caller applies it again).
-        let mut vals = vec![c64::new(0.0, 0.0); outputs.len() * inputs.len()];
-        for (r, o) in outputs.iter().enumerate() {
-            let factor = match o.quantity {
-                Quantity::Disp => c64::new(1.0, 0.0),
-                Quantity::Vel => c64::new(0.0, omega),
-                Quantity::Acc => c64::new(-omega * omega, 0.0),
-            };
-            for j in 0..inputs.len() {
-                vals[r * inputs.len() + j] = one.h[r][j][0] / factor;
-            }
-        }
-        Ok(vals)
+        // Displacements: the caller applies the output quantity (dividing it out again would
+        // be 0/0 for a velocity or acceleration at ω = 0).
+        let disp: Vec<OutputChannel> = outputs
+            .iter()
+            .map(|o| OutputChannel {
+                quantity: Quantity::Disp,
+                ..o.clone()
+            })
+            .collect();
+        let one = response_dense(s, &dm, inputs, &disp, &[omega])?;
+        Ok((0..outputs.len())
+            .flat_map(|r| (0..inputs.len()).map(move |j| (r, j)))
+            .map(|(r, j)| one.h[r][j][0])
+            .collect())
     }
 }
 
@@ -607,11 +603,7 @@ pub fn response_dense(
         });
         let x = z.partial_piv_lu().solve(&rhs);
         for (r, o) in outputs.iter().enumerate() {
-            let factor = match o.quantity {
-                Quantity::Disp => c64::new(1.0, 0.0),
-                Quantity::Vel => c64::new(0.0, w),
-                Quantity::Acc => c64::new(-w * w, 0.0),
-            };
+            let factor = o.quantity.harmonic_factor(w);
             for j in 0..inputs.len() {
                 h[r][j].push(factor * x[(o.eq, j)]);
             }

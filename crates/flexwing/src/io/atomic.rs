@@ -32,7 +32,13 @@ fn created(path: &Path) {
 
 /// Removes the output files this process created (after a failure or an interrupt).
 pub fn remove_created() {
-    let paths = match CREATED.lock() {
+    remove_listed(&CREATED);
+}
+
+/// Removes every path of a registry, files and directories alike, and empties it. A poisoned
+/// lock (a panic elsewhere) still gives its list: cleaning up is what the caller is doing.
+fn remove_listed(list: &Mutex<Vec<PathBuf>>) {
+    let paths = match list.lock() {
         Ok(mut l) => std::mem::take(&mut *l),
         Err(p) => std::mem::take(&mut *p.into_inner()),
     };
@@ -41,9 +47,10 @@ pub fn remove_created() {
             Ok(m) if m.is_dir() => {
                 let _ = std::fs::remove_dir_all(&p);
             }
-            _ => {
+            Ok(_) => {
                 let _ = std::fs::remove_file(&p);
             }
+            Err(_) => {}
         }
     }
 }
@@ -72,21 +79,7 @@ pub fn unregister_temp(path: &Path) {
 
 /// Removes every registered temporary file and directory (on a signal or a fatal error).
 pub fn remove_temps() {
-    let paths = match LIVE.lock() {
-        Ok(mut l) => std::mem::take(&mut *l),
-        Err(p) => std::mem::take(&mut *p.into_inner()),
-    };
-    for p in paths {
-        match std::fs::symlink_metadata(&p) {
-            Ok(m) if m.is_dir() => {
-                let _ = std::fs::remove_dir_all(&p);
-            }
-            Ok(_) => {
-                let _ = std::fs::remove_file(&p);
-            }
-            Err(_) => {}
-        }
-    }
+    remove_listed(&LIVE);
 }
 
 /// `-`: standard output.
