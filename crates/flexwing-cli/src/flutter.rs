@@ -652,6 +652,11 @@ fn print_text(
         )?;
     } else if sweep.points.is_empty() && sweep.findings.iter().all(|f| !f.is_warning()) {
         outln!(
+    if sweep.status() == "unresolved" {
+        outln!(
+            "  flutter boundary NOT KNOWN: an instability below is unresolved and lies before any resolved flutter point (its remedy is given with it)"
+        )?;
+    }
             "  every oscillatory root stable from {u_lo} to {u_hi} m/s; a real root crosses zero (below)"
         )?;
     }

@@ -146,3 +146,78 @@ fn goland_dlm_spurious_high_k_point_is_flagged() {
     assert!(f["chordwise_panels_needed"].as_u64().unwrap() > 8);
     assert_eq!(json["status"], "flutter");
 }
+
+/// The pitch-plunge section of examples/typical_section.toml on the lattice, `span` m wide with
+/// 12 × 40 boxes, and the same section on strip theory (Theodorsen's exact 2-D loads).
+fn wide_section(span_m: f64, theory: &str) -> Model {
+    let text = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/typical_section.toml"),
+    )
+    .unwrap()
+    .replace("lift_slope =", &format!("span = {span_m}\nlift_slope ="))
+    .replace("speed_min = 2.0", "speed_min = 5.0")
+    .replace("[aero]\n", &format!("[aero]\ntheory = \"{theory}\"\n"));
+    let text = if theory == "dlm" {
+        text + "\n[aero.dlm]\nchordwise_panels = 12\nspanwise_panels = 40\n"
+    } else {
+        text
+    };
+    Model::from_toml_str(&text, None).unwrap()
+}
+
+/// A lattice whose boxes are far wider than the wavelength of the flow's oscillation does not
+/// resolve the kernel across the box span (its spanwise phase ωΔy/U): a 1000 m section with
+/// 25 m boxes once fluttered at 8.58 m/s on the lattice against 24.47 m/s in 2-D. Every
+/// flutter point the lattice reports on generated wide sections (spans 10–1000 m, box aspect
+/// ratios 13–1300) is the 2-D one within 3 % (the finite-span lift deficit of a section of
+/// aspect ratio A ≥ 33 is about 2/A ≤ 6 % of the lift, and U_F ∝ 1/√(lift) halves it); every
+/// other instability is flagged with the spanwise_panels that would resolve it, and boxes far
+/// from square are a warning.
+#[test]
+fn wide_lattice_boxes_are_flagged_not_reported() {
+    let strip = FlutterAnalysis::new(&wide_section(1000.0, "strip"), &FlutterOptions::default())
+        .unwrap()
+        .run()
+        .unwrap();
+    let u_2d = strip.sweep.points[0].speed_m_s;
+    assert!((u_2d - 24.473).abs() < 1e-3, "{u_2d}");
+    let mut seen_flag = false;
+    for span in [10.0, 31.6, 100.0, 316.0, 1000.0] {
+        let r = FlutterAnalysis::new(&wide_section(span, "dlm"), &FlutterOptions::default())
+            .unwrap()
+            .run()
+            .unwrap();
+        assert!(
+            r.warnings.iter().any(|w| w.contains("aspect ratio")),
+            "span {span}: {:?}",
+            r.warnings
+        );
+        for p in &r.sweep.points {
+            assert!(
+                (p.speed_m_s / u_2d - 1.0).abs() < 0.03,
+                "span {span}: the lattice reports flutter at {} m/s, 2-D {u_2d} m/s",
+                p.speed_m_s
+            );
+        }
+        for f in &r.sweep.findings {
+            if let Finding::UnresolvedByLattice {
+                box_span_m,
+                spanwise_panels_needed,
+                chordwise_panels_needed,
+                ..
+            } = f
+            {
+                seen_flag = true;
+                assert!((box_span_m - span / 40.0).abs() < 1e-9 * span);
+                assert!(*spanwise_panels_needed > 40, "{}", f.message());
+                assert_eq!(*chordwise_panels_needed, 12, "{}", f.message());
+                assert!(f.message().contains("box span"), "{}", f.message());
+            }
+        }
+        if span == 1000.0 {
+            assert!(r.sweep.points.is_empty(), "{:?}", r.sweep.points);
+            assert_ne!(r.sweep.status(), "flutter");
+        }
+    }
+    assert!(seen_flag);
+}

@@ -133,6 +133,12 @@ pub enum Finding {
         wavelength_m: f64,
         /// The aero.dlm.chordwise_panels that would resolve the point.
         chordwise_panels_needed: usize,
+        /// The largest box span of the lattice (m): the kernel's spanwise phase ωΔy/U must be
+        /// resolved across a box as the chordwise one is.
+        box_span_m: f64,
+        /// The aero.dlm.spanwise_panels that would resolve the point (the case's when its box
+        /// span already does).
+        spanwise_panels_needed: usize,
     },
 }
 
@@ -235,10 +241,23 @@ impl Finding {
                 box_chord_m,
                 wavelength_m,
                 chordwise_panels_needed,
+                box_span_m,
+                spanwise_panels_needed,
                 ..
-            } => format!(
-                "{who}: the instability at {speed_m_s:.3} m/s ({omega_rad_s:.3} rad/s, k = {k:.4}) is not resolved by the doublet lattice: its box chord {box_chord_m:.4} m exceeds 0.08 of the wavelength 2πU(1 − M²)/ω = {wavelength_m:.4} m (MSC Nastran: box chord < 0.08 V/f); not reported as a flutter speed; aero.dlm.chordwise_panels = {chordwise_panels_needed} would resolve it"
-            ),
+            } => {
+                let allowed = LATTICE_BOX_FRACTION * wavelength_m;
+                let mut too_big = Vec::new();
+                if *box_chord_m > allowed {
+                    too_big.push(format!("box chord {box_chord_m:.4} m"));
+                }
+                if *box_span_m > allowed {
+                    too_big.push(format!("box span {box_span_m:.4} m"));
+                }
+                format!(
+                    "{who}: the instability at {speed_m_s:.3} m/s ({omega_rad_s:.3} rad/s, k = {k:.4}) is not resolved by the doublet lattice: its {} exceeds 0.08 of the wavelength 2πU(1 − M²)/ω = {wavelength_m:.4} m (MSC Nastran: box chord < 0.08 V/f; the kernel varies across the box span on the same scale); not reported as a flutter speed; aero.dlm.chordwise_panels = {chordwise_panels_needed}, spanwise_panels = {spanwise_panels_needed} would resolve it",
+                    too_big.join(" and ")
+                )
+            }
         }
     }
 }
@@ -261,6 +280,49 @@ const LATTICE_WAVELENGTH_FACTOR: f64 = 2.0 * std::f64::consts::PI;
 /// NASTRAN's V/f at M = 0.
 pub fn lattice_k_limit(box_chord_m: f64, b_ref_m: f64, mach: f64) -> f64 {
     LATTICE_BOX_FRACTION * LATTICE_WAVELENGTH_FACTOR * b_ref_m * (1.0 - mach * mach) / box_chord_m
+}
+
+/// The doublet lattice's box sizes, for the resolution check of its flutter points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatticeBoxes {
+    /// The largest chordwise box length (m) and the case's chordwise_panels.
+    pub chord_m: f64,
+    pub chordwise_panels: usize,
+    /// The largest box span (m) and the case's spanwise_panels.
+    pub span_m: f64,
+    pub spanwise_panels: usize,
+}
+
+/// Box aspect ratio (span/chord) above which the lattice warns: MSC Nastran's doublet-lattice
+/// modelling guidelines keep boxes near square (aspect ratio below about 3), since the
+/// kernel's spanwise integration over the box is a parabola (quartic) fitted to three (five)
+/// points of it.
+pub const LATTICE_MAX_ASPECT_RATIO: f64 = 3.0;
+
+impl LatticeBoxes {
+    /// The highest reduced frequency the lattice resolves: [`lattice_k_limit`] of the larger of
+    /// the box chord and span.
+    pub fn k_limit(&self, b_ref_m: f64, mach: f64) -> f64 {
+        lattice_k_limit(self.chord_m.max(self.span_m), b_ref_m, mach)
+    }
+
+    /// The largest box span over the largest box chord.
+    pub fn aspect_ratio(&self) -> f64 {
+        self.span_m / self.chord_m
+    }
+
+    /// The warning for boxes far from square, if any.
+    pub fn aspect_warning(&self) -> Option<String> {
+        let ar = self.aspect_ratio();
+        (ar > LATTICE_MAX_ASPECT_RATIO || ar < 1.0 / LATTICE_MAX_ASPECT_RATIO).then(|| {
+            format!(
+                "doublet-lattice boxes of aspect ratio {ar:.3} (span {:.4} m, chord {:.4} m): MSC Nastran's guidelines keep box aspect ratios between 1/3 and 3; aero.dlm.spanwise_panels = {} would bring it to 1",
+                self.span_m,
+                self.chord_m,
+                ((self.spanwise_panels as f64) * ar).ceil().max(1.0) as usize
+            )
+        })
+    }
 }
 
 /// The result of a flutter sweep.
@@ -363,34 +425,37 @@ impl FlutterSweep {
         }
     }
 
-    /// Moves the flutter points at a reduced frequency above `k_limit` (the highest k the
-    /// doublet lattice resolves, [`lattice_k_limit`]) into [`Finding::UnresolvedByLattice`], and
-    /// so the oscillatory branches unstable at the lowest speed at such a k (at their crossing
-    /// speed when known): the points left are the flutter result. `box_chord_m`,
-    /// `chordwise_panels`, `b_ref_m` and `mach` describe the lattice; resolved points and every
-    /// other finding are untouched.
-    pub fn flag_unresolved_by_lattice(
-        &mut self,
-        box_chord_m: f64,
-        chordwise_panels: usize,
-        b_ref_m: f64,
-        mach: f64,
-    ) {
-        let k_limit = lattice_k_limit(box_chord_m, b_ref_m, mach);
+    /// Moves the flutter points at a reduced frequency above the highest k the doublet
+    /// lattice resolves ([`LatticeBoxes::k_limit`]: its box chord and its box span within 0.08
+    /// of the wavelength) into [`Finding::UnresolvedByLattice`], and so the oscillatory branches
+    /// unstable at the lowest speed at such a k (at their crossing speed when known): the
+    /// points left are the flutter result. `boxes`, `b_ref_m` and `mach` describe the lattice;
+    /// resolved points and every other finding are untouched.
+    pub fn flag_unresolved_by_lattice(&mut self, boxes: &LatticeBoxes, b_ref_m: f64, mach: f64) {
+        let k_limit = boxes.k_limit(b_ref_m, mach);
         let flag = |branch: usize, label: String, speed_m_s: f64, omega_rad_s: f64, k: f64| {
             let wavelength_m = LATTICE_WAVELENGTH_FACTOR * b_ref_m * (1.0 - mach * mach) / k;
             let allowed = LATTICE_BOX_FRACTION * wavelength_m;
-            // Δx ∝ 1/panels: n·Δx/allowed panels bring the box chord to the bound.
-            let needed = (chordwise_panels as f64 * box_chord_m / allowed).ceil() as usize;
+            // Δx ∝ 1/panels: n·Δx/allowed panels bring the box chord to the bound (likewise
+            // the span); a dimension already within it keeps its count.
+            let needed = |panels: usize, size: f64| {
+                if size > allowed {
+                    ((panels as f64 * size / allowed).ceil() as usize).max(panels + 1)
+                } else {
+                    panels
+                }
+            };
             Finding::UnresolvedByLattice {
                 branch,
                 label,
                 speed_m_s,
                 omega_rad_s,
                 k,
-                box_chord_m,
+                box_chord_m: boxes.chord_m,
                 wavelength_m,
-                chordwise_panels_needed: needed.max(chordwise_panels + 1),
+                chordwise_panels_needed: needed(boxes.chordwise_panels, boxes.chord_m),
+                box_span_m: boxes.span_m,
+                spanwise_panels_needed: needed(boxes.spanwise_panels, boxes.span_m),
             }
         };
         let (bad, good): (Vec<FlutterPoint>, Vec<FlutterPoint>) = std::mem::take(&mut self.points)
@@ -1309,6 +1374,8 @@ impl Serialize for Finding {
                 box_chord_m,
                 wavelength_m,
                 chordwise_panels_needed,
+                box_span_m,
+                spanwise_panels_needed,
                 ..
             } => {
                 m.serialize_entry("resolved_by_lattice", &false)?;
@@ -1318,6 +1385,8 @@ impl Serialize for Finding {
                 m.serialize_entry("box_chord_m", box_chord_m)?;
                 m.serialize_entry("wavelength_m", wavelength_m)?;
                 m.serialize_entry("chordwise_panels_needed", chordwise_panels_needed)?;
+                m.serialize_entry("box_span_m", box_span_m)?;
+                m.serialize_entry("spanwise_panels_needed", spanwise_panels_needed)?;
             }
         }
         m.end()

@@ -32,8 +32,10 @@
 //! **Boundary.** At each speed the loop's growth rate max Re λ (or max ln|z|/dt) is computed;
 //! each sign change between neighbouring speeds is refined by bisection to `tolerance_m_s`. An
 //! onset on an oscillatory pole (|Im λ| > 10⁻⁶|λ|) is closed-loop flutter, on a real pole
-//! divergence. A pole counts as unstable when its rate exceeds [`MARGINAL_RATE`] times the
-//! largest |λ| (a marginally stable pole's round-off is not an onset).
+//! divergence. A pole counts as unstable when its rate exceeds [`MARGINAL_RATE`] times its own
+//! scale max(|λ|, ω₁) (ω₁ the lowest structural frequency; a sampled pole also above the
+//! round-off of ln|z|/dt): a marginally stable pole's round-off is not an onset, and a fast pole
+//! that does not couple changes nothing ([`super::stability`]).
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, c64};
@@ -49,8 +51,8 @@ use crate::model::Model;
 use crate::statespace::StateSpace;
 use crate::time::{Hold, discretize};
 
-/// Growth rate, relative to the largest |λ|, above which a pole is unstable.
-pub const MARGINAL_RATE: f64 = 1e-10;
+pub use super::stability::MARGINAL_RATE;
+use super::stability::{RateScale, to_s_plane};
 
 /// The closed loop of a plant and a controller.
 #[derive(Debug, Clone)]
@@ -68,16 +70,6 @@ impl ClosedLoop {
     pub fn poles_s(&self) -> Vec<c64> {
         to_s_plane(&self.poles, self.system.dt)
     }
-}
-
-fn to_s_plane(poles: &[c64], dt: f64) -> Vec<c64> {
-    if dt == 0.0 {
-        return poles.to_vec();
-    }
-    poles
-        .iter()
-        .map(|z| c64::new(z.norm().ln() / dt, z.im.atan2(z.re) / dt))
-        .collect()
 }
 
 fn controller_error(field: &str, message: String) -> Error {
@@ -472,27 +464,11 @@ fn sweep_json<S: serde::Serializer>(
     m.end()
 }
 
-/// The loop's rate and its critical pole.
-fn growth(poles_s: &[c64]) -> (f64, c64) {
-    let top = poles_s.iter().map(|l| l.norm()).fold(0.0, f64::max);
-    let crit = poles_s
-        .iter()
-        .copied()
-        .max_by(|a, b| a.re.total_cmp(&b.re))
-        .unwrap_or(c64::new(f64::NEG_INFINITY, 0.0));
-    // Marginal poles (|Re λ| below round-off of the spectrum) count as stable.
-    let rate = if crit.re.abs() <= MARGINAL_RATE * top {
-        0.0
-    } else {
-        crit.re
-    };
-    (rate, crit)
-}
-
 /// Every sign change of the growth rate between neighbouring speeds, bisected to `tol` (m/s)
 /// and classed flutter (an oscillatory critical pole) or divergence.
 fn growth_crossings(
     at: &(dyn Fn(f64) -> Result<Vec<c64>, Error> + Sync),
+    scale: &RateScale,
     speeds: &[f64],
     rates: &[(f64, c64)],
     tol: f64,
@@ -509,7 +485,7 @@ fn growth_crossings(
         let mut crit = if up { rates[i].1 } else { rates[i - 1].1 };
         while hi - lo > tol {
             let mid = 0.5 * (lo + hi);
-            let (r, cp) = growth(&at(mid)?);
+            let (r, cp) = scale.growth(&at(mid)?);
             if (r > 0.0) == up {
                 hi = mid;
                 crit = cp;
@@ -646,7 +622,12 @@ pub fn closed_loop_flutter(
         .par_iter()
         .map(|&u| at(u))
         .collect::<Result<_, _>>()?;
-    let rates: Vec<(f64, c64)> = poles.iter().map(|p| growth(p)).collect();
+    // Rates on each pole's own scale, slow poles on the wing's lowest mode's.
+    let scale = RateScale {
+        omega_ref_rad_s: plants.modes.omega_rad_s.first().copied().unwrap_or(0.0),
+        dt: controller.dt,
+    };
+    let rates: Vec<(f64, c64)> = poles.iter().map(|p| scale.growth(p)).collect();
     // The structural branches through the loop's poles (its V-g), from the poles just computed,
     // followed while the growth rate's crossings are bisected (independent: one each core).
     let branch_poles = |u: f64, r: f64| -> Result<Vec<c64>, Error> {
@@ -666,7 +647,7 @@ pub fn closed_loop_flutter(
             )
             .map(|s| s.flutter())
         },
-        || growth_crossings(&at, &speeds, &rates, tol),
+        || growth_crossings(&at, &scale, &speeds, &rates, tol),
     );
     let crossings = crossings?;
     let mut warnings = plants.warnings.clone();
@@ -735,6 +716,24 @@ pub fn closed_loop_flutter(
             warnings.push(format!(
                 "the closed-loop flutter onset at {u:.2} m/s ({:.3} Hz) is not resolved on a structural branch of the closed-loop V-g (a compensator, servo or aerodynamic-lag pole, or a branch the tracking lost): the root locus shows every pole",
                 c.frequency_hz
+            ));
+        }
+    }
+    // And the other way: a branch flutter point must lie on an unstable stretch of the rate.
+    for p in &sweep.points {
+        let u = p.speed_m_s;
+        let on_onset = crossings
+            .iter()
+            .any(|c| (c.speed_m_s - u).abs() <= (10.0 * tol).max(1e-3 * u));
+        let unstable_there = speeds
+            .iter()
+            .zip(&rates)
+            .any(|(&v, r)| v > u && r.0 > 0.0 && v - u <= 0.1 * u);
+        if !on_onset && !unstable_there {
+            warnings.push(format!(
+                "the closed-loop branch {} ({}) flutters at {u:.2} m/s, but the growth rate of the loop's poles shows no instability there: the boundary and the V-g disagree",
+                p.branch + 1,
+                p.label
             ));
         }
     }

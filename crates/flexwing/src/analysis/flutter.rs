@@ -282,10 +282,10 @@ pub struct FlutterAnalysis {
     /// The Mach number the aerodynamics use: the case's for the doublet lattice, 0 for strip
     /// theory (incompressible).
     mach: f64,
-    /// The doublet lattice's largest chordwise box length (m) and its chordwise_panels: flutter
+    /// The doublet lattice's largest box chord and span (m) and its panel counts: flutter
     /// points at a k the lattice does not resolve are flagged
     /// ([`FlutterSweep::flag_unresolved_by_lattice`]).
-    lattice: Option<(f64, usize)>,
+    lattice: Option<crate::aero::flutter::LatticeBoxes>,
 }
 
 impl FlutterAnalysis {
@@ -415,15 +415,21 @@ impl FlutterAnalysis {
         let lattice = match theory {
             AeroTheory::Dlm => {
                 let surface = crate::aero::dlm::Surface::new(model, &model.dlm)?;
-                let dx = surface
-                    .boxes
-                    .iter()
-                    .map(|b| {
-                        let c = &b.corners;
-                        (c[3][0] - c[0][0]).max(c[2][0] - c[1][0])
-                    })
-                    .fold(0.0, f64::max);
-                Some((dx, model.dlm.chordwise_panels))
+                let largest = |size: &dyn Fn(&[[f64; 2]; 4]) -> f64| {
+                    surface
+                        .boxes
+                        .iter()
+                        .map(|b| size(&b.corners))
+                        .fold(0.0, f64::max)
+                };
+                let boxes = crate::aero::flutter::LatticeBoxes {
+                    chord_m: largest(&|c| (c[3][0] - c[0][0]).max(c[2][0] - c[1][0])),
+                    chordwise_panels: model.dlm.chordwise_panels,
+                    span_m: largest(&|c| c[1][1] - c[0][1]),
+                    spanwise_panels: model.dlm.spanwise_panels,
+                };
+                warnings.extend(boxes.aspect_warning());
+                Some(boxes)
             }
             AeroTheory::Strip => None,
         };
@@ -631,8 +637,8 @@ impl FlutterAnalysis {
         };
         // A point whose k the lattice does not resolve is flagged, not reported (the next
         // resolved point is the flutter result).
-        if let Some((dx, panels)) = self.lattice {
-            sweep.flag_unresolved_by_lattice(dx, panels, self.aero.b_ref_m(), self.mach);
+        if let Some(boxes) = &self.lattice {
+            sweep.flag_unresolved_by_lattice(boxes, self.aero.b_ref_m(), self.mach);
         }
         let divergence_m_s = match &self.divergence {
             Some(d) => d.speed(rho)?,

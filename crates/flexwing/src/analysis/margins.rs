@@ -49,8 +49,9 @@
 use faer::{Mat, c64};
 
 use super::closed_loop::{
-    ClosedLoopOptions, Connection, LoopPlants, MARGINAL_RATE, close_loop, connect, response_at,
+    ClosedLoopOptions, Connection, LoopPlants, close_loop, connect, response_at,
 };
+use super::stability::{RateScale, to_s_plane};
 use crate::error::{Error, InputError};
 use crate::model::Model;
 use crate::statespace::StateSpace;
@@ -80,7 +81,7 @@ pub struct Margins {
     /// The nominal closed loop (k = 1) is stable, by its poles. `false`: every margin is `None`.
     pub closed_loop_stable: bool,
     /// P of the Nyquist criterion: unstable poles of the plant and of the controller (Re λ, or
-    /// ln|z|/dt, above [`MARGINAL_RATE`] of the largest |λ|).
+    /// ln|z|/dt, above [`super::closed_loop::MARGINAL_RATE`] of the pole's own scale).
     pub open_loop_unstable_poles: usize,
     /// One command only: GM⁺ (dB > 0), the gain increase that destabilises; `None`: none on
     /// the grid (or several commands, or an unstable loop).
@@ -273,17 +274,8 @@ fn refined_min(
     Ok(best)
 }
 
-fn count_unstable(poles: &[c64], dt: f64) -> usize {
-    let s: Vec<c64> = if dt > 0.0 {
-        poles
-            .iter()
-            .map(|z| c64::new(z.norm().ln() / dt, z.im.atan2(z.re) / dt))
-            .collect()
-    } else {
-        poles.to_vec()
-    };
-    let top = s.iter().map(|l| l.norm()).fold(0.0, f64::max);
-    s.iter().filter(|l| l.re > MARGINAL_RATE * top).count()
+fn count_unstable(poles_s: &[c64], scale: &RateScale) -> usize {
+    poles_s.iter().filter(|l| scale.unstable(**l)).count()
 }
 
 /// The [`Margins`] of `plant` and `controller` on the frequency grid `omega_rad_s` (ascending,
@@ -316,10 +308,13 @@ pub fn loop_margins(
     let dt = p.dt;
     let m = iu.len();
     let lp = Loop { k, sub, m };
+    // Each pole judged on its own scale, the slow ones on the plant's lowest oscillatory pole's.
+    let plant_s = to_s_plane(&p.poles()?, dt);
+    let scale = RateScale::of_poles(&plant_s, dt);
     let cl_poles = cl.poles_s();
-    let top = cl_poles.iter().map(|l| l.norm()).fold(0.0, f64::max);
-    let stable = cl_poles.iter().all(|l| l.re <= MARGINAL_RATE * top);
-    let open_unstable = count_unstable(&p.poles()?, dt) + count_unstable(&k.poles()?, dt);
+    let stable = !cl_poles.iter().any(|l| scale.unstable(*l));
+    let open_unstable =
+        count_unstable(&plant_s, &scale) + count_unstable(&to_s_plane(&k.poles()?, dt), &scale);
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut warnings = Vec::new();
 

@@ -29,6 +29,7 @@ pub mod flutter;
 pub mod gust_response;
 pub mod margins;
 pub mod plant;
+mod stability;
 pub mod structural;
 
 use crate::assembly::Structure;

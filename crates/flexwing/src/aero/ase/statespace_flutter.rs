@@ -187,13 +187,71 @@ pub fn pole_sweep_of(
             }
         }
     }
-    for poles in &all {
-        let cand = branch_candidates(poles);
-        let pick = assign_poles(&cur, &cand);
-        for j in 0..nb {
-            if let Some(c) = pick[j] {
-                cur[j] = cand[c];
+    // Speed to speed, a step whose assignment moves a branch's pole by more than the follow
+    // criterion below (10 % of max(|λ|, 1 % of ω_j)) is subdivided until none does: on a coarse
+    // grid a branch would otherwise jump onto a servo, lag or flap pole and carry its damping.
+    // A step that still jumps at 10⁻⁶ of the interval is a finding (tracking lost).
+    let moved_far = |j: usize, a: faer::c64, b: faer::c64| {
+        (b - a).norm() > 0.1 * a.norm().max(b.norm()).max(0.01 * omega0(j))
+    };
+    let mut lost_from: Vec<Option<(f64, String)>> = vec![None; nb];
+    for (i, poles) in all.iter().enumerate() {
+        let mut u = if i == 0 { speeds[0] } else { speeds[i - 1] };
+        let u1 = speeds[i];
+        let span = u1 - u;
+        let mut step = span;
+        let mut solves = 0;
+        while i > 0 && u != u1 {
+            let target = if (u1 - u).abs() <= step.abs() * (1.0 + 1e-12) {
+                u1
+            } else {
+                u + step
+            };
+            let at_target;
+            let cand = branch_candidates(if target == u1 {
+                poles
+            } else {
+                at_target = poles_at(target, rho)?;
+                solves += 1;
+                &at_target
+            });
+            let pick = assign_poles(&cur, &cand);
+            let far: Vec<usize> = (0..nb)
+                .filter(|&j| pick[j].is_some_and(|c| moved_far(j, cur[j], cand[c])))
+                .collect();
+            let give_up =
+                step.abs() < 1e-6 * span.abs() || solves > crate::aero::flutter::MAX_TRACK_SOLVES;
+            if far.is_empty() || give_up {
+                for &j in &far {
+                    lost_from[j].get_or_insert((
+                        u,
+                        format!(
+                            "its pole moves from {:.4} to {:.4} 1/s between {u:.6} and {target:.6} m/s however fine the step",
+                            cur[j],
+                            cand[pick[j].unwrap_or(0)]
+                        ),
+                    ));
+                }
+                for j in 0..nb {
+                    if let Some(c) = pick[j] {
+                        cur[j] = cand[c];
+                    }
+                }
+                u = target;
+                step *= 2.0;
+            } else {
+                step *= 0.5;
             }
+        }
+        if i == 0 {
+            let cand = branch_candidates(poles);
+            for (j, c) in assign_poles(&cur, &cand).into_iter().enumerate() {
+                if let Some(c) = c {
+                    cur[j] = cand[c];
+                }
+            }
+        }
+        for j in 0..nb {
             track[j].push(cur[j]);
         }
     }
@@ -236,6 +294,16 @@ pub fn pole_sweep_of(
     };
     let mut points = Vec::new();
     let mut findings = Vec::new();
+    for (j, lost) in lost_from.into_iter().enumerate() {
+        if let Some((speed_m_s, reason)) = lost {
+            findings.push(Finding::TrackingLost {
+                branch: j,
+                label: label(j),
+                speed_m_s,
+                reason,
+            });
+        }
+    }
     for (j, t) in track.iter().enumerate() {
         if let Some(&l) = t.first()
             && pole_zeta(l) < 0.0

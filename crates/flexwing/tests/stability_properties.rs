@@ -1,0 +1,231 @@
+//! Metamorphic properties of the stability boundaries, over generated inputs (a seeded RNG, so
+//! every run checks the same cases):
+//!
+//! - a controller whose gains are zero leaves the plant's loop open, whatever its order, pole
+//!   set or sample time: the closed-loop boundary is the open loop's. Poles at z = 0 (a unit
+//!   delay), plant poles whose e^{λ dt} underflows (dt = 10 s), uncoupled poles at −10¹² rad/s
+//!   and sample times of 10⁻¹² s are among the cases, each of which once moved or hid the
+//!   boundary (a marginal-rate threshold scaled by the largest |λ| of the spectrum);
+//! - the state-space flutter speed does not depend on the speed grid: a coarse grid, on which a
+//!   branch once jumped onto a servo pole between two speeds, gives the fine grid's point.
+//!
+//! Reference: the open-loop Goland plant's own state-space sweep at 2 m/s steps (137.386 m/s,
+//! 11.04 Hz; p-k with Theodorsen's exact C(k) gives 137.0, the difference is Jones' two-lag
+//! approximation). Tolerances: a continuous loop with zero gains has A_cl = diag(A, A_k), whose
+//! eigenvalues are the plant's and the controller's exactly up to the eigen-solve's round-off;
+//! the boundary is then the open loop's to the bisection tolerance (10⁻³ m/s) — 2·10⁻³ m/s
+//! allows for the midpoint of two brackets. A sampled loop's rate σ = ln|z|/dt carries an error
+//! of ~64ε/dt (the floor of `analysis::stability`), which at dt = 10⁻¹² s is 1.4·10⁻² 1/s and
+//! moves the crossing by that over dσ/dU ≈ 0.5 1/s per m/s: 0.03 m/s; the tolerance is
+//! 2·10⁻³ m/s + 64ε/(dt · 0.25 1/s per m/s).
+
+use faer::Mat;
+use flexwing::analysis::closed_loop::{ClosedLoopOptions, closed_loop_flutter};
+use flexwing::analysis::flutter::{FlutterMethod, FlutterOptions, flutter};
+use flexwing::model::Model;
+use flexwing::statespace::StateSpace;
+
+fn goland() -> Model {
+    Model::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/goland_wing.toml"
+    )))
+    .unwrap()
+}
+
+/// SplitMix64: the same seed gives the same cases everywhere.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    /// 10^U(lo, hi).
+    fn log(&mut self, lo: f64, hi: f64) -> f64 {
+        10f64.powf(lo + (hi - lo) * self.unit())
+    }
+}
+
+/// The open-loop state-space flutter speed of the Goland wing on a fine grid.
+fn open_loop_flutter_m_s(model: &Model) -> f64 {
+    let r = flutter(
+        model,
+        &FlutterOptions {
+            method: FlutterMethod::Statespace,
+            speeds_m_s: Some((0..=125).map(|i| 50.0 + 2.0 * i as f64).collect()),
+            ..FlutterOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.sweep.status(), "flutter", "{:?}", r.sweep.findings);
+    r.sweep.points[0].speed_m_s
+}
+
+/// A controller of `poles` (a block-diagonal A: real poles, or 2×2 blocks for complex pairs)
+/// whose B, C and D are zero: its loop is the open loop.
+fn zero_gain_controller(blocks: &[(f64, f64)], dt: f64) -> StateSpace {
+    let n: usize = blocks.iter().map(|b| if b.1 == 0.0 { 1 } else { 2 }).sum();
+    let mut a = Mat::zeros(n, n);
+    let mut i = 0;
+    for &(re, im) in blocks {
+        if im == 0.0 {
+            a[(i, i)] = re;
+            i += 1;
+        } else {
+            a[(i, i)] = re;
+            a[(i + 1, i + 1)] = re;
+            a[(i, i + 1)] = im;
+            a[(i + 1, i)] = -im;
+            i += 2;
+        }
+    }
+    let inputs = vec!["tip.phi".to_string(), "root.bending_moment".to_string()];
+    let outputs = vec!["flap1.command".to_string()];
+    StateSpace {
+        a,
+        b: Mat::zeros(n, inputs.len()),
+        c: Mat::zeros(outputs.len(), n),
+        d: Mat::zeros(outputs.len(), inputs.len()),
+        dt,
+        states: (1..=n).map(|k| format!("x{k}")).collect(),
+        inputs,
+        outputs,
+    }
+}
+
+/// The closed-loop flutter onset of `model` with `k` on the case's speeds (50–300 m/s).
+fn closed_loop_onset(model: &Model, k: &StateSpace) -> (Option<f64>, &'static str) {
+    let r = closed_loop_flutter(model, k, &ClosedLoopOptions::default()).unwrap();
+    (r.flutter_speed_m_s, r.status)
+}
+
+fn tolerance_m_s(dt: f64) -> f64 {
+    let floor = if dt > 0.0 {
+        64.0 * f64::EPSILON / dt / 0.25
+    } else {
+        0.0
+    };
+    2e-3 + floor
+}
+
+/// The cases the hostile run found, each once a wrong "stable" or a moved boundary.
+#[test]
+fn zero_gain_controllers_that_once_moved_the_boundary_give_the_open_loop() {
+    let model = goland();
+    let open = open_loop_flutter_m_s(&model);
+    assert!((open - 137.386).abs() < 2e-3, "{open}");
+    let cases: [(&[(f64, f64)], f64); 7] = [
+        (&[(0.0, 0.0)], 1e-3),  // a unit delay: z = 0
+        (&[(0.0, 0.0)], 10.0),  // plant poles e^{λ dt} underflow to z = 0
+        (&[(-1e12, 0.0)], 0.0), // an uncoupled pole 10¹⁰ times faster than the wing
+        (&[(-1e10, 0.0)], 0.0), //
+        (&[(0.0, 0.0)], 1e-12), // |z| − 1 of the flutter pole ~ 10⁻¹³
+        (&[(0.0, 0.0)], 1e-10), //
+        (&[(-1.0, 0.0)], 0.0),  // an ordinary stable pole
+    ];
+    for (blocks, dt) in cases {
+        let (u, status) = closed_loop_onset(&model, &zero_gain_controller(blocks, dt));
+        let u = u.unwrap_or_else(|| panic!("{blocks:?} dt {dt}: no onset, status {status}"));
+        assert!(
+            (u - open).abs() <= tolerance_m_s(dt),
+            "{blocks:?} dt {dt}: closed loop {u} m/s, open loop {open} m/s"
+        );
+    }
+}
+
+/// Zero-gain controllers of generated order (1–8), pole sets (stable real poles and pairs from
+/// 10⁻³ to 10¹² rad/s, integrators, delays, poles inside the unit circle) and sample times
+/// (continuous, or 10⁻¹² to 10 s).
+#[test]
+fn any_zero_gain_controller_gives_the_open_loop_boundary() {
+    let model = goland();
+    let open = open_loop_flutter_m_s(&model);
+    let mut rng = Rng(25);
+    for case in 0..24 {
+        let dt = if rng.below(2) == 0 {
+            0.0
+        } else {
+            rng.log(-12.0, 1.0)
+        };
+        // Continuous poles λ; a sampled controller has their z = e^{λ dt} (a fast one
+        // underflows to a delay, z = 0), or a delay, or a real z inside the unit circle.
+        let blocks: Vec<(f64, f64)> = (0..1 + rng.below(4))
+            .map(|_| {
+                let l = match rng.below(4) {
+                    0 => (0.0, 0.0),
+                    1 => (-rng.log(-3.0, 12.0), 0.0),
+                    2 => (-rng.log(-3.0, 6.0), rng.log(-3.0, 6.0)),
+                    _ => (-rng.log(-1.0, 12.0), 0.0),
+                };
+                if dt == 0.0 {
+                    return l;
+                }
+                match rng.below(3) {
+                    0 => (0.0, 0.0),
+                    1 => (0.999 * (2.0 * rng.unit() - 1.0), 0.0),
+                    _ => {
+                        let r = (l.0 * dt).exp();
+                        (r * (l.1 * dt).cos(), r * (l.1 * dt).sin())
+                    }
+                }
+            })
+            .collect();
+        let (u, status) = closed_loop_onset(&model, &zero_gain_controller(&blocks, dt));
+        let u = u.unwrap_or_else(|| panic!("case {case} {blocks:?} dt {dt}: status {status}"));
+        assert!(
+            (u - open).abs() <= tolerance_m_s(dt),
+            "case {case} {blocks:?} dt {dt}: closed loop {u} m/s, open loop {open} m/s"
+        );
+    }
+}
+
+/// The state-space flutter speed on generated coarse grids (steps of 20–150 m/s) is the fine
+/// grid's: a branch may not follow a servo or lag pole across a step (the step is refined), so
+/// every crossing resolves and the first is the fine grid's.
+#[test]
+fn statespace_flutter_does_not_depend_on_the_speed_grid() {
+    let model = goland();
+    let open = open_loop_flutter_m_s(&model);
+    let mut rng = Rng(4);
+    let mut grids: Vec<Vec<f64>> = vec![(0..10).map(|i| 100.0 + 100.0 * i as f64).collect()];
+    for _ in 0..12 {
+        let lo = 40.0 + 80.0 * rng.unit();
+        let step = 20.0 + 130.0 * rng.unit();
+        let n = 3 + rng.below(8);
+        grids.push((0..n).map(|i| lo + step * i as f64).collect());
+    }
+    for speeds in grids {
+        if speeds[speeds.len() - 1] < 140.0 {
+            continue;
+        }
+        let r = flutter(
+            &model,
+            &FlutterOptions {
+                method: FlutterMethod::Statespace,
+                speeds_m_s: Some(speeds.clone()),
+                ..FlutterOptions::default()
+            },
+        )
+        .unwrap();
+        let s = &r.sweep;
+        match s.status() {
+            "flutter" => {
+                let u = s.points[0].speed_m_s;
+                assert!(
+                    (u - open).abs() <= 2e-3,
+                    "grid {speeds:?}: first flutter point {u} m/s, fine grid {open} m/s"
+                );
+            }
+            other => panic!("grid {speeds:?}: status {other}, findings {:?}", s.findings),
+        }
+    }
+}
