@@ -92,3 +92,55 @@ fn a_clamped_root_dof_is_not_a_channel() {
         stderr(&o)
     );
 }
+
+/// A number given by `--set` replaces a root spring's `"rigid"` (docs/case-file.md), in any
+/// subcommand and as a sweep axis: the same modes as the number written in the file, and a
+/// string that is no such keyword is still refused, naming what it is.
+#[test]
+fn set_replaces_a_rigid_root_spring() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(case())
+        .unwrap()
+        .replace("k_theta = \"rigid\"", "k_theta = 1.0e7");
+    let edited = dir.path().join("edited.toml");
+    std::fs::write(&edited, text).unwrap();
+    let modes = |args: &[&str]| {
+        let o = run(args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["modes"].clone()
+    };
+    let by_set = modes(&[
+        "--set",
+        "support.k_theta=1e7",
+        "modes",
+        &case(),
+        "--count",
+        "4",
+        "--json",
+    ]);
+    let in_file = modes(&["modes", edited.to_str().unwrap(), "--count", "4", "--json"]);
+    assert_eq!(by_set, in_file);
+    let csv = dir.path().join("sweep.csv");
+    let o = run(&[
+        "sweep",
+        &case(),
+        "--set",
+        "support.k_theta=1e6,1e7",
+        "--analysis",
+        "modes",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    // The provenance comment, the header, one row per point.
+    assert_eq!(rows.lines().filter(|l| !l.starts_with('#')).count(), 3, "{rows}");
+    let o = run(&["--set", "support.kind=1", "check", &case()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("'kind' is \"springs\" in the case, not a number"),
+        "{}",
+        stderr(&o)
+    );
+}

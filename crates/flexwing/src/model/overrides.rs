@@ -13,6 +13,10 @@ use super::Model;
 use super::case::Case;
 use crate::error::{Error, InputError};
 
+/// Keywords of the case format that stand where a number may too, and that `--set` replaces
+/// by its number.
+const NUMBER_KEYWORDS: [&str; 1] = ["rigid"];
+
 /// One parsed `PATH=VALUE`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
@@ -89,10 +93,19 @@ pub fn apply(table: &mut toml::Table, o: &Override) -> Result<(), InputError> {
     } else {
         toml::Value::Float(o.value)
     };
+    // A number replaces a number, or a keyword that stands for a limiting number: a root
+    // spring's "rigid" (a stiffness replaces it, docs/case-file.md "Elastic root").
     if let Some(old) = here.get(*last)
         && !matches!(old, toml::Value::Integer(_) | toml::Value::Float(_))
+        && !matches!(old, toml::Value::String(k) if NUMBER_KEYWORDS.contains(&k.as_str()))
     {
-        return Err(err(format!("'{last}' is not a number in the case")));
+        return Err(err(format!(
+            "'{last}' is {} in the case, not a number",
+            match old {
+                toml::Value::String(k) => format!("\"{k}\""),
+                other => format!("a {}", other.type_str()),
+            }
+        )));
     }
     here.insert(last.to_string(), value);
     Ok(())
