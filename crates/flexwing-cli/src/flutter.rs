@@ -646,17 +646,17 @@ fn print_text(
     // What the user came for first: the flutter and divergence speeds; the per-speed branch
     // tables only with --table (they are all in --csv and --json).
     outln!("\n  FLUTTER SUMMARY")?;
+    if sweep.status() == "unresolved" {
+        outln!(
+            "  flutter boundary NOT KNOWN: an instability below is unresolved and lies before any resolved flutter point (its remedy is given with it)"
+        )?;
+    }
     if sweep.stable_everywhere() {
         outln!(
             "  no flutter below {u_hi} m/s: every branch stable at every speed from {u_lo} m/s"
         )?;
     } else if sweep.points.is_empty() && sweep.findings.iter().all(|f| !f.is_warning()) {
         outln!(
-    if sweep.status() == "unresolved" {
-        outln!(
-            "  flutter boundary NOT KNOWN: an instability below is unresolved and lies before any resolved flutter point (its remedy is given with it)"
-        )?;
-    }
             "  every oscillatory root stable from {u_lo} to {u_hi} m/s; a real root crosses zero (below)"
         )?;
     }
