@@ -295,11 +295,14 @@ pub fn print_closed_loop(
 /// `flexwing control`: the LQG compensator.
 #[derive(clap::Args)]
 #[command(after_help = "WEIGHTS AND NOISE:
-  --weights LABEL=W,...: performance outputs (plant output labels, each row scaled to unit norm)
-            and the key `command` for the flap-command weight r
+  --weights LABEL=W,...: performance outputs (plant output labels, each divided by its
+            steady-state gain from the commands, or its peak gain when it has none) and the key
+            `command` for the flap-command weight r
             [default: root.bending_moment=1,tip.phi=1,command=1]
   --noise gust=Q,sensor=S: gust process-noise intensity ((m/s)^2 s) and sensor noise relative to
-            each sensor's row norm [default: gust=1,sensor=0.01]
+            each sensor's gain as above [default: gust=1,sensor=0.01]
+  No state weight: the design depends only on the plant's transfer functions (a lossless
+  --reduce gives the same compensator). --reduce N must be below the plant's order.
 
 EXAMPLE:
   flexwing control examples/goland_wing.toml --speed 150 --sensors tip.phi,root.bending_moment --out K.mat")]
@@ -444,6 +447,24 @@ pub fn run_design(a: DesignArgs, opts: &crate::common::Options) -> Result<(), Er
             h.first().copied().unwrap_or(0.0)
         )?;
     }
+    let scales = |v: &[flexwing::control::OutputScale]| {
+        v.iter()
+            .map(|s| {
+                format!(
+                    "{} {:.4e}{}",
+                    s.output,
+                    s.scale,
+                    if s.basis == "peak" { " (peak)" } else { "" }
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    outln!(
+        "  output scales (steady-state gain from the commands): weights {}; sensors {}",
+        scales(&d.weight_scales),
+        scales(&d.sensor_scales)
+    )?;
     outln!(
         "  Riccati relative residuals: regulator {:.2e}, Kalman filter {:.2e}",
         d.regulator_residual,

@@ -84,10 +84,16 @@ fn control_then_closed_loop_flutter() {
         cl["status"], cl["flutter_speed_m_s"], cl["crossings"]
     );
     assert!((open - 137.0).abs() < 2.0, "{open}");
-    // Regression (measured 180.88 m/s on 100:200:21, +31.7 %): the compensator designed at
-    // 150 m/s raises the flutter speed by more than the issue's 20 %.
-    let closed = cl["flutter_speed_m_s"].as_f64().unwrap();
+    // Regression (measured 186.35 m/s on 100:200:21, +35.6 %, a real pole: closed-loop
+    // divergence): the compensator designed at 150 m/s raises the stability boundary by more
+    // than 20 %.
+    let closed = cl["divergence_speed_m_s"]
+        .as_f64()
+        .into_iter()
+        .chain(cl["flutter_speed_m_s"].as_f64())
+        .fold(f64::INFINITY, f64::min);
     assert!(closed >= 1.2 * open, "{closed} vs {open}");
+    assert!((closed - 186.35).abs() < 0.05, "regression: {closed}");
     // Stable at the design speed, 150 m/s (index 10 of 100:200:21).
     assert!(cl["growth_rate_1_s"][10].as_f64().unwrap() <= 0.0, "{cl}");
     // The controller file's labels, in the exported form flexwing writes.
@@ -110,13 +116,15 @@ fn control_then_closed_loop_flutter() {
     assert!(text.contains("OPEN LOOP"), "{text}");
 }
 
-/// The issue's demonstration (issue 14 item 5): the default LQG compensator designed at
-/// 135 m/s, just below the open-loop flutter speed (137.39 m/s, so P = 0 and the margins are
-/// the classical ones), raises the Goland wing's flutter speed by at least 20 % with gain
-/// margin ≥ 6 dB and phase margin ≥ 45° at the design speed (the targets asserted). Regression
-/// numbers (measured): closed-loop flutter 178.13 m/s (+29.7 %), GM⁺ +7.34 dB (4.90 Hz), no
-/// GM⁻ (any gain reduction is stable), PM 60.18° (10.21 Hz), disk α = 0.671 (±6.06 dB, ±37.1°).
-/// The margins JSON of `flutter --margins` carries the same numbers at 135 m/s.
+/// The demonstration: the default LQG compensator designed at 135 m/s, just below the
+/// open-loop flutter speed (137.39 m/s, so P = 0 and the margins are the classical ones),
+/// raises the Goland wing's stability boundary by at least 20 % with gain margin ≥ 6 dB and
+/// phase margin ≥ 45° at the design speed (the targets asserted). Regression numbers
+/// (measured): the closed loop is stable up to 185.75 m/s (+35.2 %), where a real pole crosses
+/// (closed-loop divergence: the low-frequency loop gain reaches 1; no structural branch
+/// flutters up to 195 m/s); at 135 m/s GM⁺ +10.58 dB (0.431 Hz), no GM⁻ (any gain reduction is
+/// stable), PM 97.60° (10.63 Hz), disk α = 0.9829 (±9.35 dB, ±52.3°). The margins JSON of
+/// `flutter --margins` carries the same numbers at 135 m/s.
 #[test]
 fn demonstration_meets_the_issue_targets() {
     let dir = tempfile::tempdir().unwrap();
@@ -140,7 +148,7 @@ fn demonstration_meets_the_issue_targets() {
         "--method",
         "statespace",
         "--speeds",
-        "125:185:13",
+        "125:195:15",
         "--controller",
         k.to_str().unwrap(),
         "--margins-plot",
@@ -151,30 +159,34 @@ fn demonstration_meets_the_issue_targets() {
     assert!(std::fs::read_to_string(&plot).unwrap().contains("<svg"));
     let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let open = j["open_loop"]["flutter"][0]["speed_m_s"].as_f64().unwrap();
-    let closed = j["closed_loop"]["flutter_speed_m_s"].as_f64().unwrap();
-    assert_eq!(
-        j["closed_loop"]["status"], "unstable",
-        "{}",
-        j["closed_loop"]
-    );
+    let cl = &j["closed_loop"];
+    assert_eq!(cl["status"], "unstable", "{cl}");
     assert!((open - 137.386).abs() < 0.01, "{open}");
-    // Target: ≥ 20 % (137 → ≥ 165 m/s). Regression: 178.13 m/s.
+    // The boundary is the lowest onset of either kind.
+    let onsets: Vec<&serde_json::Value> = cl["crossings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["direction"] == "onset")
+        .collect();
+    let closed = onsets
+        .iter()
+        .map(|c| c["speed_m_s"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    // Target: ≥ 20 % (137 → ≥ 165 m/s). Regression: 185.75 m/s, a real pole (closed-loop
+    // divergence), no closed-loop flutter within the sweep.
     assert!(
         closed >= 1.2 * open && closed >= 165.0,
         "{closed} vs {open}"
     );
-    assert!((closed - 178.13).abs() < 0.05, "regression: {closed}");
-    // The closed-loop V-g tells the same story: its one flutter point is the boundary's, on the
-    // first bending branch (regression: 1B at 178.13 m/s, 6.28 Hz), no finding, no warning.
-    let sw = &j["closed_loop"]["sweep"];
-    let pts = sw["flutter"].as_array().unwrap();
-    assert_eq!(pts.len(), 1, "{sw}");
-    let ub = pts[0]["speed_m_s"].as_f64().unwrap();
-    assert!(
-        (ub - closed).abs() < 0.01,
-        "branch {ub} vs boundary {closed}"
-    );
-    assert_eq!(pts[0]["label"], "1B bending");
+    assert!((closed - 185.75).abs() < 0.05, "regression: {closed}");
+    assert_eq!(onsets.len(), 1, "{cl}");
+    assert_eq!(onsets[0]["kind"], "divergence", "{cl}");
+    assert!(cl["flutter_speed_m_s"].is_null(), "{cl}");
+    // The closed-loop V-g tells the same story: no structural branch flutters in the sweep, no
+    // finding, no warning.
+    let sw = &cl["sweep"];
+    assert_eq!(sw["flutter"].as_array().unwrap().len(), 0, "{sw}");
     assert_eq!(
         sw["findings"].as_array().unwrap().len(),
         0,
@@ -182,13 +194,13 @@ fn demonstration_meets_the_issue_targets() {
         sw["findings"]
     );
     assert_eq!(
-        j["closed_loop"]["warnings"].as_array().unwrap().len(),
+        cl["warnings"].as_array().unwrap().len(),
         0,
         "{}",
-        j["closed_loop"]["warnings"]
+        cl["warnings"]
     );
     assert_eq!(sw["branches"].as_array().unwrap().len(), 10);
-    // The margins at the design speed, 135 m/s (index 2 of 125:185:13).
+    // The margins at the design speed, 135 m/s (index 2 of 125:195:15).
     let m = &j["margins"][2];
     assert_eq!(m["speed_m_s"].as_f64(), Some(135.0));
     assert_eq!(m["closed_loop_stable"], true);
@@ -204,19 +216,104 @@ fn demonstration_meets_the_issue_targets() {
     // Targets: GM ≥ 6 dB both ways, PM ≥ 45°.
     assert!(gm_up >= 6.0 && gm_low.is_none_or(|g| g <= -6.0), "{m}");
     assert!(pm >= 45.0, "{m}");
-    // Regression (measured): GM⁺ 7.34 dB, PM 60.18°, α 0.6707.
-    assert!((gm_up - 7.34).abs() < 0.01, "{gm_up}");
-    assert!((pm - 60.18).abs() < 0.01, "{pm}");
+    // Regression (measured): GM⁺ 10.58 dB, PM 97.60°, α 0.9829.
+    assert!((gm_up - 10.58).abs() < 0.01, "{gm_up}");
+    assert!((pm - 97.60).abs() < 0.01, "{pm}");
     assert!(
-        (m["disk_margin"].as_f64().unwrap() - 0.6707).abs() < 1e-3,
+        (m["disk_margin"].as_f64().unwrap() - 0.9829).abs() < 1e-3,
         "{m}"
     );
-    // Above the closed-loop flutter speed the loop is unstable: no margins, said so.
-    let last = &j["margins"][12];
+    // Above the closed-loop boundary the loop is unstable: no margins, said so.
+    let last = &j["margins"][14];
     assert_eq!(last["closed_loop_stable"], false);
     assert!(last["gain_margin_db"].is_null() && last["phase_margin_deg"].is_null());
     assert!(
         stderr(&o).contains("no stability margins"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// A lossless `--reduce` designs the same compensator: 44 → 31 states with a bound of zero (the
+/// discarded states are uncontrollable or unobservable) prints the same margins and closed-loop
+/// rate as the full design (the design depends only on the plant's transfer functions); and
+/// `--reduce N` at or above the plant's order (44 states) is refused, exit 2, naming the flag
+/// and the order, with a hint (also by `ase`).
+#[test]
+fn lossless_reduce_gives_the_same_loop_and_reduce_at_the_order_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = |reduce: Option<&str>| {
+        let k = dir.path().join(format!("K{}.json", reduce.unwrap_or("")));
+        let mut args = vec![
+            "control".to_string(),
+            goland(),
+            "--speed".into(),
+            "135".into(),
+            "--sensors".into(),
+            "tip.phi,root.bending_moment".into(),
+            "--out".into(),
+            k.to_string_lossy().into_owned(),
+        ];
+        if let Some(r) = reduce {
+            args.extend(["--reduce".into(), r.into()]);
+        }
+        let refs: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        run(&refs)
+    };
+    let line = |text: &str, key: &str| {
+        text.lines()
+            .find(|l| l.contains(key))
+            .unwrap_or_else(|| panic!("no `{key}` in {text}"))
+            .to_string()
+    };
+    let full = design(None);
+    assert!(full.status.success(), "{}", stderr(&full));
+    let red = design(Some("40"));
+    assert!(red.status.success(), "{}", stderr(&red));
+    let (tf, tr) = (stdout(&full), stdout(&red));
+    eprintln!("{tf}{tr}");
+    assert!(tr.contains("44 → 31 states"), "{tr}");
+    // Printed to 2–4 digits: equal (the transfer functions agree to ~1e-8, control_lqg.rs).
+    assert_eq!(
+        line(&tf, "margins at the command"),
+        line(&tr, "margins at the command")
+    );
+    let rate = |t: &str| {
+        line(t, "closed loop")
+            .split("closed loop")
+            .last()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(rate(&tf), rate(&tr));
+    assert!(
+        line(&tf, "margins at the command").contains("gain +10.58 dB"),
+        "{tf}"
+    );
+    for n in ["44", "60"] {
+        let o = design(Some(n));
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("--reduce") && e.contains(&format!("is {n}")) && e.contains("(44 states)"),
+            "{e}"
+        );
+        assert!(e.contains("hint") && e.contains("N < 44"), "{e}");
+    }
+    let plant = dir.path().join("p.mat");
+    let o = run(&[
+        "ase",
+        &goland(),
+        "--speed",
+        "120",
+        "--reduce",
+        "44",
+        "--out",
+        plant.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--reduce") && stderr(&o).contains("44 states"),
         "{}",
         stderr(&o)
     );

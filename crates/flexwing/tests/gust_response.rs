@@ -1,9 +1,7 @@
-//! The closed-loop gust response with actuator limits (issue 14, analysis/gust_response.rs) and
-//! the von Kármán turbulence it is driven with (time/turbulence.rs).
+//! The closed-loop gust response with actuator limits (issue 14, analysis/gust_response.rs).
+//! The von Kármán turbulence it is driven with is checked in tests/turbulence.rs; here, that a
+//! turbulence run states the band its PSD holds against the band the wing's modes need.
 //!
-//! - Turbulence: Campbell's rational filter against the exact von Kármán PSD (the band and the
-//!   error it claims), its variance ∫|H|²dω, and a long seeded record's variance against the
-//!   discrete scheme's exact stationary variance within a stated statistical tolerance.
 //! - Linear loop (limits far away): the Goland plant at 1.1 × its flutter speed with an LQG
 //!   compensator, 1-cos gust, against python-control's `interconnect` of the exported plant and
 //!   controller sampled by ZOH and `forced_response` (tests/python/check_gust_response.py),
@@ -22,7 +20,7 @@ use flexwing::analysis::plant::{PlantOptions, plant};
 use flexwing::assembly::channels::exported_label;
 use flexwing::model::Model;
 use flexwing::statespace::StateSpace;
-use flexwing::time::{self, Hold, Signal, VonKarman};
+use flexwing::time::{self, Hold, Signal};
 
 /// 1.1 × the state-space open-loop flutter speed of the Goland wing (137.39 m/s,
 /// docs/control.md).
@@ -95,99 +93,6 @@ fn exported(ss: &StateSpace) -> StateSpace {
         outputs: e(&ss.outputs),
         ..ss.clone()
     }
-}
-
-/// Campbell's filter vs the exact von Kármán PSD, its variance, and a long record's variance.
-#[test]
-fn von_karman_filter_spectrum_and_variance() {
-    let vk = VonKarman {
-        sigma_m_s: 2.0,
-        length_m: 100.0,
-        duration_s: None,
-    };
-    let u = 100.0; // T = L/U = 1 s
-    let t = vk.length_m / u;
-    // |H(iω)|²/Φ(ω) − 1 on 2000 log-spaced points of ωT from 1e-4 up to the band's edge.
-    let err = |top: f64| -> f64 {
-        (0..2000)
-            .map(|i| 10f64.powf(-4.0 + (top.log10() + 4.0) * i as f64 / 1999.0) / t)
-            .map(|w| (vk.filter_psd(u, w) / vk.psd(u, w) - 1.0).abs())
-            .fold(0.0, f64::max)
-    };
-    let (e3, e10) = (err(3.0), err(10.0));
-    eprintln!("Campbell filter PSD error: {e3:.4} for ωL/U ≤ 3, {e10:.4} for ≤ 10");
-    assert!(e3 < 0.017 && e10 < 0.046, "{e3} {e10}");
-    // Φ(0) = σ²L/(πU) exactly; ∫₀^∞ Φ dω = σ² (midpoint rule in log ω over 1e-6..1e6 rad/s).
-    assert!((vk.psd(u, 0.0) - vk.filter_psd(u, 0.0)).abs() < 1e-15);
-    let integral = |f: &dyn Fn(f64) -> f64| -> f64 {
-        let n = 200_000;
-        let (a, b) = (
-            -6f64 * std::f64::consts::LN_10,
-            6f64 * std::f64::consts::LN_10,
-        );
-        let h = (b - a) / n as f64;
-        (0..n)
-            .map(|i| {
-                let w = (a + (i as f64 + 0.5) * h).exp();
-                f(w) * w * h
-            })
-            .sum()
-    };
-    let s2 = vk.sigma_m_s.powi(2);
-    let var_exact = integral(&|w| vk.psd(u, w));
-    let var_filter = integral(&|w| vk.filter_psd(u, w));
-    eprintln!(
-        "∫Φ = {:.5} σ² (von Kármán), ∫|H|² = {:.5} σ² (filter)",
-        var_exact / s2,
-        var_filter / s2
-    );
-    // The truncated tail of Φ ~ ω^{-5/3} beyond 1e6 rad/s holds ~1e-4 of σ².
-    assert!((var_exact / s2 - 1.0).abs() < 2e-3, "{var_exact}");
-    assert!((var_filter / s2 - 0.96234).abs() < 1e-4, "{var_filter}");
-    // The discrete scheme's stationary variance, exact: P = ΦPΦᵀ + (π/dt)ΓΓᵀ by doubling.
-    let dt = 0.05 * t;
-    let f = time::discretize(&vk.filter(u), dt, Hold::Zoh).unwrap();
-    let mut a = f.a.clone();
-    let mut p = &f.b * f.b.transpose() * faer::Scale(std::f64::consts::PI / dt);
-    for _ in 0..40 {
-        p = &p + &a * &p * a.transpose();
-        a = &a * &a;
-    }
-    let var_discrete = (&f.c * &p * f.c.transpose())[(0, 0)];
-    // A record of 1e5 T (2e6 steps). For a Gaussian process the sample variance has relative
-    // standard deviation √(4∫₀^∞ρ²dτ / T_rec) = √(4·0.2946 T / 1e5 T) = 0.34 % (ρ the filter
-    // output's autocorrelation, ∫ρ² = 0.2946 T computed from its Lyapunov solution in scipy
-    // while writing this); the tolerance is 4 standard deviations, 1.4 %.
-    let steps = 2_000_000;
-    let w = vk.sample(u, dt, steps, 7).unwrap();
-    let mean = w.iter().sum::<f64>() / steps as f64;
-    let var = w.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / steps as f64;
-    eprintln!(
-        "record of {steps} steps: variance {:.5} σ², the scheme's exact {:.5} σ², mean {mean:.2e} m/s",
-        var / s2,
-        var_discrete / s2
-    );
-    assert!(
-        (var / var_discrete - 1.0).abs() < 0.014,
-        "{var} vs {var_discrete}"
-    );
-    // dt = T/20 resolves the band: the scheme's variance is the filter's to 3 %.
-    assert!((var_discrete / var_filter - 1.0).abs() < 0.03);
-    // Seeded: the same seed gives the same record, another seed another.
-    assert_eq!(vk.sample(u, dt, 1000, 7).unwrap(), w[..1000].to_vec());
-    assert_ne!(vk.sample(u, dt, 1000, 8).unwrap(), w[..1000].to_vec());
-    // The grammar.
-    assert_eq!(
-        VonKarman::parse("vonkarman:1.5:762:60", "g").unwrap(),
-        Some(VonKarman {
-            sigma_m_s: 1.5,
-            length_m: 762.0,
-            duration_s: Some(60.0)
-        })
-    );
-    assert!(VonKarman::parse("vonkarman:0:762", "g").is_err());
-    assert!(VonKarman::parse("vonkarman:1", "g").is_err());
-    assert_eq!(VonKarman::parse("1-cos:0.3:1", "g").unwrap(), None);
 }
 
 /// Limits far away: the loop is linear, against python-control on the exported plant and
@@ -361,20 +266,26 @@ fn goland_closed_loop_gust_demonstration() {
     assert!(f.first_limit_s.is_none(), "{f:?}");
     assert!(f.peak_angle_rad < 0.26 && f.peak_rate_rad_s < 1.75, "{f:?}");
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs();
-    assert!(close(f.peak_angle_rad, 0.046417229), "{}", f.peak_angle_rad);
+    assert!(close(f.peak_angle_rad, 0.02402281), "{}", f.peak_angle_rad);
+    assert!(close(f.peak_rate_rad_s, 0.3106668), "{}", f.peak_rate_rad_s);
     assert!(
-        close(f.peak_rate_rad_s, 0.405655213),
-        "{}",
-        f.peak_rate_rad_s
-    );
-    assert!(
-        (r.closed_loop_rate_1_s + 3.58105).abs() < 1e-4,
+        (r.closed_loop_rate_1_s + 4.2320).abs() < 1e-4,
         "{}",
         r.closed_loop_rate_1_s
     );
     assert!(r.history.outputs.contains(&"flap1.rate".to_string()));
     assert!(r.history.outputs.contains(&"flap1.command".to_string()));
-    // Turbulence runs with a seed, and an exogenous input driven by the controller is refused.
+}
+
+/// A turbulence run states the band its PSD holds against the band the wing's modes need, and
+/// an exogenous input driven by the controller, or a limit ≤ 0, is refused.
+#[test]
+fn closed_loop_turbulence_states_its_band() {
+    let model = goland();
+    let sensors = vec!["tip.phi".to_string(), "root.bending_moment".to_string()];
+    let k = design_lqg(&model, &LqgOptions::new(135.0, sensors))
+        .unwrap()
+        .controller;
     let turb = GustResponseOptions {
         duration_s: Some(1.0),
         seed: 3,
@@ -384,7 +295,24 @@ fn goland_closed_loop_gust_demonstration() {
         )
     };
     let rt = simulate_closed_loop(&model, &k, &turb).unwrap();
-    assert!(rt.warnings.iter().any(|w| w.contains("von Kármán")));
+    // The band: 0.01 × the first (7.6638 Hz) to 10 × the tenth mode (187.42 Hz); at 1 ms the
+    // synthesis holds it from 10 lines up (2¹⁷ points, 131 s: 0.076 Hz) to Nyquist, 500 Hz, and
+    // says that 10 × the highest mode needs a finer step.
+    let note = rt
+        .warnings
+        .iter()
+        .find(|w| w.contains("von Kármán"))
+        .expect("a turbulence note");
+    eprintln!("{note}");
+    assert_eq!(rt.turbulence.len(), 1);
+    let t = &rt.turbulence[0];
+    assert!((t.required_band.low_hz - 0.076638).abs() < 1e-5, "{t:?}");
+    assert!((t.required_band.high_hz - 1874.19).abs() < 0.1, "{t:?}");
+    assert_eq!(t.synthesis.points, 1 << 17);
+    assert!(t.synthesis.band_hz.0 <= t.required_band.low_hz && t.synthesis.psd_error < 2e-3);
+    assert!(!t.covers_required_band && t.synthesis.band_hz.1 < 500.0);
+    assert!(note.contains("use --dt ≤ 2.614e-4 s"), "{note}");
+    assert_eq!(rt.history.u[0].len(), 1001);
     let mut bad = turb.clone();
     bad.excitation.push((
         "flap1".into(),

@@ -5,15 +5,17 @@
 //! closed on the **full** plant as the check of what was designed.
 //!
 //! **Regulator.** Performance outputs z = C_z x + D_z u (plant outputs by label, default
-//! `root.bending_moment` and `tip.phi`), each row scaled to unit norm (ĉ_i = c_i/‖c_i‖, the
-//! channels mix N·m and rad) and weighted by w_i, and the command weight r:
-//! J = ∫ Σ w_i (ĉ_i x + d̂_i u)² + r uᵀu + ε xᵀx dt, i.e. Q = Ĉ_zᵀWĈ_z + εI, N = Ĉ_zᵀWD̂_z,
-//! R = rI + D̂_zᵀWD̂_z ([`crate::control::lqr`]); ε = [`STATE_WEIGHT`] keeps (Q, A) detectable
-//! (the gust and lag states do not all reach the weighted outputs).
+//! `root.bending_moment` and `tip.phi`), each divided by its scale s_i, the output's
+//! steady-state gain from the commands (the channels mix N·m and rad; a channel with none, a
+//! rate or an acceleration, by its peak gain; [`crate::control::design`]) and weighted by w_i,
+//! and the command weight r: J = ∫ Σ w_i ((c_i x + d_i u)/s_i)² + r uᵀu dt, i.e.
+//! Q = Ĉ_zᵀWĈ_z, N = Ĉ_zᵀWD̂_z, R = rI + D̂_zᵀWD̂_z ([`crate::control::lqr`]). No state weight:
+//! every weight is a transfer-function quantity, so the design does not depend on the plant's
+//! realisation (a similarity transform or a lossless `reduce` gives the same compensator).
 //!
 //! **Estimator.** Process noise on the gust input with intensity q_w ((m/s)²·s), sensor noise
-//! on each measurement y_i with standard intensity (σ·‖c_i‖)², σ relative (default 1e-2):
-//! [`crate::control::lqe`] on (A, B_gust, C_y, q_w, diag(σ²‖c_i‖²)).
+//! on each measurement y_i with intensity (σ s_i)², σ relative (default 1e-2) to the sensor's
+//! scale s_i (as above): [`crate::control::lqe`] on (A, B_gust, C_y, q_w, diag(σ²s_i²)).
 //!
 //! **Loop transfer recovery** (Doyle & Stein 1979, 1981; Skogestad & Postlethwaite 2005,
 //! § 9.2.3), `ltr = q`: fictitious process noise of intensity q² on the commands, i.e. the
@@ -32,14 +34,14 @@ use faer::c64;
 use super::plant::{PlantOptions, plant};
 use super::{Air, closed_loop};
 use crate::assembly::channels::canonical_label;
-use crate::control::{Reduction, balanced_residualization, balanced_truncation, lqe, lqg, lqr};
+use crate::control::{
+    LqgProblem, OutputScale, Reduction, balanced_residualization, balanced_truncation,
+    synthesize_lqg,
+};
 use crate::error::{Error, InputError};
 use crate::model::Model;
 use crate::statespace::StateSpace;
 use crate::time::{Hold, discretize};
-
-/// The state weight ε of the regulator (module doc).
-pub const STATE_WEIGHT: f64 = 1e-2;
 
 /// The default performance outputs and their weights.
 pub const DEFAULT_WEIGHTS: [(&str, f64); 2] = [("root.bending_moment", 1.0), ("tip.phi", 1.0)];
@@ -60,7 +62,8 @@ pub struct LqgOptions {
     pub command_weight: f64,
     /// The gust's process-noise intensity q_w ((m/s)²·s, ≥ 0).
     pub gust_intensity: f64,
-    /// Sensor noise relative to each sensor row's norm (> 0).
+    /// Sensor noise relative to each sensor's scale, its steady-state gain from the commands
+    /// (> 0; module doc).
     pub sensor_noise: f64,
     /// Reduce the plant to this many states before the design (balanced; unstable kept).
     pub reduce: Option<usize>,
@@ -120,6 +123,9 @@ pub struct LqgDesign {
     pub open_loop_rate_1_s: f64,
     /// Rightmost Re λ (or ln|z|/dt) of the compensator on the full plant (1/s).
     pub closed_loop_rate_1_s: f64,
+    /// The scales s_i of the performance outputs and of the sensors (module doc).
+    pub weight_scales: Vec<OutputScale>,
+    pub sensor_scales: Vec<OutputScale>,
     /// Margins at the commands, at the design speed, on the full plant
     /// ([`closed_loop::loop_margins`] on [`margin_grid`]).
     pub margins: closed_loop::Margins,
@@ -127,20 +133,6 @@ pub struct LqgDesign {
 }
 
 pub use super::margins::margin_grid;
-
-fn no_solution(stage: &str, e: Error) -> Error {
-    match e {
-        Error::Input(ie)
-            if ie.message.contains("not stabilisable") || ie.message.contains("not detectable") =>
-        {
-            Error::Singular {
-                stage: stage.into(),
-                detail: format!("no stabilising solution: {}", ie.message),
-            }
-        }
-        e => e,
-    }
-}
 
 fn rate(poles: &[c64]) -> f64 {
     poles.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)
@@ -281,57 +273,20 @@ pub fn design_lqg(model: &Model, opts: &LqgOptions) -> Result<LqgDesign, Error> 
         let c = canonical_label(l);
         outputs.iter().position(|o| *o == c).unwrap_or(0)
     };
-    let iy: Vec<usize> = opts.sensors.iter().map(|l| at(l)).collect();
-    let iz: Vec<(usize, f64)> = weights.iter().map(|(l, w)| (at(l), *w)).collect();
-    let bu = Mat::from_fn(n, iu.len(), |i, j| p.b[(i, iu[j])]);
-    let g = Mat::from_fn(n, 1, |i, _| p.b[(i, ig)]);
-    // Weighted, row-normalised performance outputs.
-    let nz = iz.len();
-    let scale: Vec<f64> = iz
-        .iter()
-        .map(|(r, _)| p.c.row(*r).norm_l2().max(f64::MIN_POSITIVE))
-        .collect();
-    let cz = Mat::from_fn(nz, n, |i, j| p.c[(iz[i].0, j)] / scale[i]);
-    let dz = Mat::from_fn(nz, iu.len(), |i, j| p.d[(iz[i].0, iu[j])] / scale[i]);
-    let w = Mat::from_fn(nz, nz, |i, j| if i == j { iz[i].1 } else { 0.0 });
-    let q = cz.transpose() * &w * &cz + Mat::<f64>::identity(n, n) * faer::Scale(STATE_WEIGHT);
-    let nn = cz.transpose() * &w * &dz;
-    let r = Mat::<f64>::identity(iu.len(), iu.len()) * faer::Scale(opts.command_weight)
-        + dz.transpose() * &w * &dz;
-    let reg = lqr(
-        &p.a,
-        &bu,
-        &crate::control::symmetrize(&q),
-        &crate::control::symmetrize(&r),
-        Some(&nn),
-    )
-    .map_err(|e| no_solution("LQR Riccati equation", e))?;
-    let cy = Mat::from_fn(iy.len(), n, |i, j| p.c[(iy[i], j)]);
-    let rn = Mat::from_fn(iy.len(), iy.len(), |i, j| {
-        if i == j {
-            (opts.sensor_noise * cy.row(i).norm_l2().max(f64::MIN_POSITIVE)).powi(2)
-        } else {
-            0.0
-        }
-    });
-    // Process noise: the gust, and with LTR q²·I on the commands (G = [B_gust, B_u]).
-    let q_ltr = opts.ltr.unwrap_or(0.0);
-    let nl = if q_ltr > 0.0 { iu.len() } else { 0 };
-    let g = Mat::from_fn(
-        n,
-        1 + nl,
-        |i, j| if j == 0 { g[(i, 0)] } else { bu[(i, j - 1)] },
-    );
-    let qn = Mat::from_fn(1 + nl, 1 + nl, |i, j| match (i, j) {
-        (0, 0) => opts.gust_intensity,
-        _ if i == j => q_ltr * q_ltr,
-        _ => 0.0,
-    });
-    let est = lqe(&p.a, &g, &cy, &qn, &rn, None)
-        .map_err(|e| no_solution("Kalman filter Riccati equation", e))?;
-    let sensors: Vec<String> = iy.iter().map(|&i| p.outputs[i].clone()).collect();
-    let cmds: Vec<String> = iu.iter().map(|&i| p.inputs[i].clone()).collect();
-    let mut k = lqg(p, &cmds, &sensors, &reg.k, &est.k)?;
+    let problem = LqgProblem {
+        commands: iu,
+        gust: ig,
+        sensors: opts.sensors.iter().map(|l| at(l)).collect(),
+        weights: weights.iter().map(|(l, w)| (at(l), *w)).collect(),
+        command_weight: opts.command_weight,
+        gust_intensity: opts.gust_intensity,
+        sensor_noise: opts.sensor_noise,
+        ltr: opts.ltr.unwrap_or(0.0),
+    };
+    let syn = synthesize_lqg(p, &problem)?;
+    warnings.extend(syn.warnings.iter().cloned());
+    let (reg, est) = (&syn.regulator, &syn.estimator);
+    let mut k = syn.controller.clone();
     if let Some(dt) = opts.discrete_dt_s {
         k = discretize(&k, dt, Hold::Zoh).map_err(|e| match e {
             Error::Input(mut ie) => {
@@ -367,6 +322,8 @@ pub fn design_lqg(model: &Model, opts: &LqgOptions) -> Result<LqgDesign, Error> 
         plant_states: p_full.n_states(),
         design_states: n,
         hankel: reduction.as_ref().map(|r| r.hankel.clone()),
+        weight_scales: syn.weight_scales.clone(),
+        sensor_scales: syn.sensor_scales.clone(),
         reduction_bound: reduction.as_ref().map(|r| r.bound),
         regulator_residual: reg.residual,
         estimator_residual: est.residual,

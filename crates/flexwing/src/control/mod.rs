@@ -6,6 +6,9 @@
 //!   continuous algebraic Riccati equation [`care`] (sign of the Hamiltonian, then
 //!   Newton–Kleinman refinement) and the discrete one [`dare`] (structure-preserving doubling);
 //! - [`lq`]: [`lqr`], [`lqe`] (python-control's conventions) and the [`lqg`] compensator;
+//! - [`design`]: the LQG design problem posed on transfer functions only
+//!   ([`synthesize_lqg`]: outputs scaled by their steady-state gains, no state weight), so that
+//!   the compensator does not depend on the plant's realisation;
 //! - [`reduce`]: balanced truncation and residualization by the square-root method (Moore 1981;
 //!   Tombs & Postlethwaite 1987), with the unstable part split off and kept, and the H∞ error
 //!   on a frequency grid ([`hinf_error_on_grid`]).
@@ -18,10 +21,12 @@
 //! [`StateSpace`]: crate::statespace::StateSpace
 //! [`Error::Input`]: crate::Error::Input
 
+pub mod design;
 pub mod lq;
 pub mod reduce;
 pub mod riccati;
 
+pub use design::{LqgProblem, LqgSynthesis, OutputScale, output_scales, synthesize_lqg};
 pub use lq::{lqe, lqg, lqr};
 pub use reduce::{
     Reduction, balanced_residualization, balanced_truncation, hankel_singular_values,

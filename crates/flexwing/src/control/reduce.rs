@@ -26,7 +26,7 @@ use faer::{Mat, Side, c64};
 
 use super::riccati::{lyap, matrix_sign};
 use super::{all_finite, bad, check_shape, fro, transpose};
-use crate::error::Error;
+use crate::error::{Error, InputError};
 use crate::statespace::StateSpace;
 
 /// A reduced system and what bounds its error.
@@ -273,7 +273,20 @@ pub fn hankel_singular_values(sys: &StateSpace) -> Result<Vec<f64>, Error> {
 }
 
 fn reduce(sys: &StateSpace, order: usize, residualize: bool) -> Result<Reduction, Error> {
-    let (_, m, p) = check_system(sys)?;
+    let (n, m, p) = check_system(sys)?;
+    // N ≥ n reduces nothing: refused rather than returning the (possibly smaller, minimal)
+    // balanced realisation under a name that promises a reduction to N states.
+    if order >= n {
+        return Err(InputError::new(
+            "order",
+            format!("is {order}, at or above the system's order ({n} states): nothing to reduce"),
+        )
+        .hint(format!(
+            "N < {n}; the Hankel singular values printed by a smaller N show how many states \
+             matter"
+        ))
+        .into());
+    }
     let sp = split(sys)?;
     let nu = sp.unstable.0.nrows();
     if order < nu {
@@ -287,7 +300,8 @@ fn reduce(sys: &StateSpace, order: usize, residualize: bool) -> Result<Reduction
     let r = (order - nu).min(ns);
     let (sigma, tl, tr) = balance(a, b, c)?;
     let keep = tl.ncols();
-    let bound = 2.0 * sigma.iter().skip(r).sum::<f64>();
+    // fold from +0 (an empty f64 sum is −0).
+    let bound = 2.0 * sigma.iter().skip(r).fold(0.0, |a, s| a + s);
     let rk = r.min(keep);
     // The balanced realization of the kept (minimal) part.
     let ab = tl.transpose() * a * &tr;
@@ -363,8 +377,8 @@ fn reduce(sys: &StateSpace, order: usize, residualize: bool) -> Result<Reduction
 /// Balanced truncation of `sys` to `order` states (the unstable states, kept exactly,
 /// included; fewer when the stable part has fewer minimal states). D is kept.
 ///
-/// Errors: a discrete system or shapes ([`Error::Input`]); `order` below the unstable count
-/// ([`Error::Input`] `order`); an eigenvalue of A on the imaginary axis ([`Error::Input`] `a`);
+/// Errors: a discrete system or shapes ([`Error::Input`]); `order` below the unstable count or
+/// at or above the system's order ([`Error::Input`] `order`); an eigenvalue of A on the imaginary axis ([`Error::Input`] `a`);
 /// the Lyapunov solves' errors.
 pub fn balanced_truncation(sys: &StateSpace, order: usize) -> Result<Reduction, Error> {
     reduce(sys, order, false)
