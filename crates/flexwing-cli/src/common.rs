@@ -56,6 +56,8 @@ pub fn load_model(case: Option<&Path>) -> Result<Model, Error> {
 /// field quoted in backticks in the message and hint are replaced.
 pub fn flag_names(e: Error, map: &[(&str, &str)]) -> Error {
     match e {
+        // An error in a file names the file's own key or variable, not an option.
+        Error::Input(i) if i.file.is_some() => Error::Input(i),
         Error::Input(mut i) => {
             for (field, flag) in map {
                 if i.field == *field {

@@ -563,3 +563,60 @@ fn an_explicit_flutter_mode_count_is_checked() {
         ],
     );
 }
+
+/// A controller `.npz` saved from Python as users do by mistake: labels as an object array
+/// (`numpy.array(labels, dtype=object)`) and a float32 matrix. The error names the controller's
+/// own variable (`controller.inputs`, never a flag the user did not type), says what the array
+/// is, and hints how to save it. Needs numpy to write the files (CI installs it, .ci/run).
+#[test]
+fn controller_npz_object_labels_and_float32_are_named() {
+    let ok = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(std::env::var("CI").is_err(), "CI must install numpy");
+        eprintln!("skipped: python3 with numpy not found");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let script = "import numpy as np, sys\n\
+        d = sys.argv[1]\n\
+        lab = ['21_phi_disp', 'root_bending_moment']\n\
+        np.savez(d + '/obj.npz', a=np.zeros((1, 1)), b=np.zeros((1, 2)), c=np.zeros((1, 1)), \
+        d=np.zeros((1, 2)), inputs=np.array(lab, dtype=object), outputs=np.array(['flap1_command']))\n\
+        np.savez(d + '/f32.npz', a=np.zeros((1, 1), dtype=np.float32), b=np.zeros((1, 2)), \
+        c=np.zeros((1, 1)), d=np.zeros((1, 2)), inputs=np.array(lab), outputs=np.array(['flap1_command']))\n";
+    let o = Command::new("python3")
+        .args(["-c", script, dir.path().to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (file, says) in [
+        (
+            "obj.npz",
+            [
+                "controller.inputs:",
+                "dtype=object",
+                "numpy.array(list_of_str)",
+            ],
+        ),
+        ("f32.npz", [": a:", "a float32 array", "dtype=float"]),
+    ] {
+        let k = dir.path().join(file);
+        let o = run(&[
+            "flutter",
+            &goland(),
+            "--method",
+            "statespace",
+            "--controller",
+            k.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(!err.contains("--input"), "{err}");
+        for s in says {
+            assert!(err.contains(s), "{file}: `{s}` not in {err}");
+        }
+    }
+}

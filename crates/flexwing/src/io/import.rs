@@ -71,11 +71,11 @@ fn assemble(path: &Path, vars: HashMap<String, Value>) -> Result<StateSpace, Err
             .find_map(|n| vars.get(*n).map(|v| (n.to_string(), v.clone())))
     };
     let labels = |names: &[&str], required: bool| -> Result<Option<Vec<String>>, Error> {
-        let Some((name, v)) = get(names) else {
+        let Some((var, v)) = get(names) else {
             if required {
                 return Err(bad(
                     path,
-                    names[1],
+                    &format!("controller.{}", names[0]),
                     format!(
                         "missing: the controller's channels are connected by label ({} or {})",
                         names[0], names[1]
@@ -84,6 +84,9 @@ fn assemble(path: &Path, vars: HashMap<String, Value>) -> Result<StateSpace, Err
             }
             return Ok(None);
         };
+        // The controller's channel lists, as the docs and the closed loop name them.
+        let name = format!("controller.{}", names[0]);
+        let label_hint = "save labels as numpy.array(list_of_str) (a '<U' string array, not dtype=object), or as a MATLAB cell array of char";
         match v {
             Value::Strings(s) => {
                 if let Some(i) = s.iter().position(|l| l.trim().is_empty()) {
@@ -98,12 +101,20 @@ fn assemble(path: &Path, vars: HashMap<String, Value>) -> Result<StateSpace, Err
                 Ok(Some(s.iter().map(|l| l.trim().to_string()).collect()))
             }
             Value::Matrix { rows, cols, .. } if rows * cols == 0 => Ok(Some(Vec::new())),
-            Value::Matrix { .. } => Err(bad(path, &name, "must be a list of strings, got numbers")),
-            Value::Unsupported(what) => Err(bad(
-                path,
-                &name,
-                format!("must be a list of strings, got {what}"),
-            )),
+            Value::Matrix { .. } => Err(InputError::new(
+                name,
+                format!("({var}) must be a list of strings, got numbers"),
+            )
+            .in_file(path)
+            .hint(label_hint)
+            .into()),
+            Value::Unsupported(what) => Err(InputError::new(
+                name,
+                format!("({var}) must be a list of strings, got {what}"),
+            )
+            .in_file(path)
+            .hint(label_hint)
+            .into()),
         }
     };
     let inputs = labels(&["inputs", "InputName"], true)?.unwrap_or_default();
@@ -395,10 +406,15 @@ fn npz_vars(path: &Path, bytes: &[u8]) -> Result<HashMap<String, Value>, Error> 
             matrix_value(x)
         } else if let Ok(s) = npz.by_name::<ndarray::OwnedRepr<NpyLabel>, IxDyn>(&name) {
             Value::Strings(s.into_iter().map(|l| l.0).collect())
+        } else if npz.by_name::<ndarray::OwnedRepr<f32>, IxDyn>(&name).is_ok() {
+            Value::Unsupported(
+                "a float32 array (flexwing reads float64: save it as numpy.asarray(x, dtype=float))"
+                    .into(),
+            )
         } else {
             Value::Unsupported(
-                "an array that is neither float64 nor strings (a Python object array needs \
-                 pickle: save labels as numpy.array(list_of_str))"
+                "an array that is neither float64 nor strings (a Python object array, \
+                 dtype=object, needs pickle, which flexwing does not read)"
                     .into(),
             )
         };
