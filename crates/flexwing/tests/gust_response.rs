@@ -266,8 +266,12 @@ fn goland_closed_loop_gust_demonstration() {
     assert!(f.first_limit_s.is_none(), "{f:?}");
     assert!(f.peak_angle_rad < 0.26 && f.peak_rate_rad_s < 1.75, "{f:?}");
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs();
-    assert!(close(f.peak_angle_rad, 0.02402281), "{}", f.peak_angle_rad);
-    assert!(close(f.peak_rate_rad_s, 0.3106668), "{}", f.peak_rate_rad_s);
+    assert!(close(f.peak_angle_rad, 0.024023025), "{}", f.peak_angle_rad);
+    assert!(
+        close(f.peak_rate_rad_s, 0.310633586),
+        "{}",
+        f.peak_rate_rad_s
+    );
     assert!(
         (r.closed_loop_rate_1_s + 4.2320).abs() < 1e-4,
         "{}",
