@@ -27,7 +27,7 @@ pub enum Method {
   1-cos:DURATION:A[:T0]    1-cos pulse of peak A
   file:PATH                CSV of time_s,value (header optional), linearly interpolated
   vonkarman:SIGMA:L[:DURATION]  (with --controller) von Karman turbulence, RMS SIGMA m/s, scale
-                           length L m, from white noise with --seed
+                           length L m, by spectral synthesis (exact PSD to Nyquist) from --seed
 
 CLOSED LOOP (--speed U --controller K.mat): --signal INPUT=SIGNAL for each exogenous plant input
 (gust in m/s; a 1-cos gust of length H m at U m/s lasts H/U s), actuator limits from [actuator]
@@ -99,7 +99,7 @@ pub struct Args {
         requires = "controller"
     )]
     flap_rate_limit: Option<f64>,
-    /// Seed of the turbulence's white noise (vonkarman signals).
+    /// Seed of the turbulence's random line amplitudes (vonkarman signals).
     #[arg(long, default_value_t = 0, requires = "controller")]
     seed: u64,
     /// Write t_s, inputs and outputs as CSV.

@@ -46,6 +46,7 @@ use crate::error::{Error, InputError};
 use crate::modal;
 use crate::model::Model;
 use crate::statespace::StateSpace;
+use crate::time::turbulence::{Band, Synthesis};
 use crate::time::{self, Hold, Signal, TimeHistory, VonKarman};
 
 /// Plant outputs recorded when none are asked for (besides the flap states and commands).
@@ -127,7 +128,7 @@ pub struct GustResponseOptions {
     pub duration_s: Option<f64>,
     /// The limits; a `None` field takes the case's `[actuator] max_angle` / `max_rate`.
     pub limits: FlapLimits,
-    /// The seed of the turbulence's white noise (the j-th von Kármán input uses seed + j).
+    /// The seed of the turbulence's random line amplitudes (the j-th von Kármán input uses seed + j).
     pub seed: u64,
 }
 
@@ -201,7 +202,22 @@ pub struct GustResponse {
     pub linear: bool,
     #[serde(skip)]
     pub history: TimeHistory,
+    /// Per von Kármán input: the synthesis and the band it had to hold.
+    pub turbulence: Vec<TurbulenceSummary>,
     pub warnings: Vec<String>,
+}
+
+/// What one turbulence input's record satisfies ([`crate::time::turbulence`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TurbulenceSummary {
+    /// The plant input it drives (`gust`).
+    pub input: String,
+    pub seed: u64,
+    /// 0.01 × the first to 10 × the highest retained structural mode's frequency (Hz).
+    pub required_band: Band,
+    /// Whether the synthesis holds von Kármán's PSD over all of `required_band`.
+    pub covers_required_band: bool,
+    pub synthesis: Synthesis,
 }
 
 fn rows(m: &Mat<f64>, idx: &[usize]) -> Mat<f64> {
@@ -666,6 +682,7 @@ pub fn simulate_closed_loop(
     )?;
     let mut w = Vec::with_capacity(opts.excitation.len());
     let mut notes = Vec::new();
+    let mut turbulence = Vec::new();
     for (j, (label, e)) in opts.excitation.iter().enumerate() {
         match e {
             Excitation::Signal(sig) => {
@@ -675,13 +692,12 @@ pub fn simulate_closed_loop(
                 w.push(u.into_iter().next().unwrap_or_default());
             }
             Excitation::VonKarman(v) => {
-                w.push(v.sample(speed, dt, steps, opts.seed.wrapping_add(j as u64))?);
-                notes.push(format!(
-                    "{label}: von Kármán turbulence σ = {} m/s, L = {} m (Campbell's 3rd-order filter: variance 0.9623 σ², PSD within 1.7 % of von Kármán's for ωL/U ≤ 3), seed {}",
-                    v.sigma_m_s,
-                    v.length_m,
-                    opts.seed.wrapping_add(j as u64)
-                ));
+                let seed = opts.seed.wrapping_add(j as u64);
+                let (note, summary, record) =
+                    turbulence_record(v, label, speed, dt, steps, seed, &modes)?;
+                w.push(record);
+                notes.push(note);
+                turbulence.push(summary);
             }
         }
     }
@@ -749,6 +765,7 @@ pub fn simulate_closed_loop(
         flaps: run.flaps,
         peaks,
         history: run.history,
+        turbulence,
         warnings,
     })
 }
@@ -761,4 +778,80 @@ fn rename_field(e: Error, field: &str) -> Error {
         }
         e => e,
     }
+}
+
+/// The turbulence record of input `label` (seed `seed`) over the run, with the note the user
+/// sees and the summary: the band von Kármán's PSD must hold is 0.01 × the first to 10 × the
+/// highest retained mode (the modes of the plant's basis); the synthesis holds it from 10 lines
+/// up to Nyquist (time::turbulence). A band it cannot hold (a step too coarse for 10 × the
+/// highest mode, a period capped below 0.01 × the first) is said in the note.
+fn turbulence_record(
+    v: &VonKarman,
+    label: &str,
+    speed: f64,
+    dt: f64,
+    steps: usize,
+    seed: u64,
+    modes: &modal::Modes,
+) -> Result<(String, TurbulenceSummary, Vec<f64>), Error> {
+    let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
+    let first = hz(modes
+        .omega_rad_s
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min));
+    let highest = hz(modes.omega_rad_s.iter().copied().fold(0.0, f64::max));
+    let band = Band::around_modes(first, highest);
+    let mut syn = v.synthesize(speed, dt, steps, seed, band)?;
+    let record = std::mem::take(&mut syn.samples);
+    let covers = syn.covers(&band);
+    // The loop holds each sample over its step (ZOH): the continuous plant sees the sequence's
+    // PSD × sinc²(π f h) (the hold's transfer, |sin(x)/x|², x = π f h).
+    let sinc2 = |f: f64| {
+        let x = std::f64::consts::PI * f * dt;
+        if x == 0.0 { 1.0 } else { (x.sin() / x).powi(2) }
+    };
+    let mut note = format!(
+        "{label}: von Kármán turbulence σ = {} m/s, L = {} m, seed {seed}, by spectral synthesis \
+         ({} points, the record repeats every {:.1} s): one-sided PSD (per rad/s) within {:.2} % \
+         of von Kármán's from {:.4e} to {:.4e} Hz (the required band, 0.01 × the first mode \
+         {first:.4} Hz to 10 × the highest retained {highest:.4} Hz, is {:.4e} to {:.4e} Hz); \
+         expected variance {:.4} σ² (none above the Nyquist frequency {:.4e} Hz); held over each \
+         {dt} s step, the plant sees the PSD × sinc²(π f h) = {:.4} at the highest mode",
+        v.sigma_m_s,
+        v.length_m,
+        syn.points,
+        syn.period_s,
+        100.0 * syn.psd_error,
+        syn.band_hz.0,
+        syn.band_hz.1,
+        band.low_hz,
+        band.high_hz,
+        syn.variance_m2_s2 / v.sigma_m_s.powi(2),
+        syn.nyquist_hz,
+        sinc2(highest),
+    );
+    if !covers {
+        note.push_str(&if band.high_hz > syn.band_hz.1 {
+            format!(
+                "; the step {dt} s resolves the turbulence only to {:.4e} Hz, below 10 × the highest retained mode (use --dt ≤ {:.3e} s for all of it)",
+                syn.band_hz.1,
+                // Nyquist 2 % above the band's top: its last line below Nyquist clears it.
+                0.49 / band.high_hz
+            )
+        } else {
+            format!(
+                "; the synthesis is capped at {} points, whose lines are {:.4e} Hz apart: the PSD is von Kármán's only from {:.4e} Hz, above 0.01 × the first mode",
+                syn.points, syn.line_spacing_hz, syn.band_hz.0
+            )
+        });
+    }
+    let summary = TurbulenceSummary {
+        input: label.to_string(),
+        seed,
+        required_band: band,
+        covers_required_band: covers,
+        synthesis: syn,
+    };
+    Ok((note, summary, record))
 }
