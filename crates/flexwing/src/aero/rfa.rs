@@ -226,18 +226,7 @@ impl RogerFit {
         }
         let n = modes.len();
         let neq = modes.shapes().nrows();
-        if damping.nrows() != n || damping.ncols() != n || self.coefficients[0].nrows() != n {
-            return Err(Error::Singular {
-                stage: "Roger's plant".into(),
-                detail: format!(
-                    "shapes do not match: {n} modes, modal damping {} × {}, fit {} × {}",
-                    damping.nrows(),
-                    damping.ncols(),
-                    self.coefficients[0].nrows(),
-                    self.coefficients[0].ncols()
-                ),
-            });
-        }
+        check_fit_shapes("Roger's plant", n, damping, &self.coefficients[0])?;
         let nf = if servo.is_some() { self.flaps() } else { 0 };
         check_channels(inputs, outputs, neq, nf)?;
         let nl = self.lags.len();
@@ -366,6 +355,32 @@ pub(super) fn structural_channels(
 }
 
 /// Refuses a channel naming an equation or a flap column the plant does not have.
+/// The plant's modes, its modal damping and the fit must be of one basis: a fit made on other
+/// modes (or damping of another size) is an input error naming `modes`, not a numerical
+/// failure.
+pub(super) fn check_fit_shapes(
+    plant: &str,
+    n: usize,
+    damping: &Mat<f64>,
+    fit: &Mat<f64>,
+) -> Result<(), Error> {
+    if damping.nrows() == n && damping.ncols() == n && fit.nrows() == n {
+        return Ok(());
+    }
+    Err(InputError::new(
+        "modes",
+        format!(
+            "{plant}: the shapes do not match: {n} modes, modal damping {} × {}, fit {} × {}",
+            damping.nrows(),
+            damping.ncols(),
+            fit.nrows(),
+            fit.ncols()
+        ),
+    )
+    .hint("fit the aerodynamics on the same modes as the plant (the same `modes` count and model)")
+    .into())
+}
+
 pub(super) fn check_channels(
     inputs: &[(RogerInput, String)],
     outputs: &[RogerOutput],

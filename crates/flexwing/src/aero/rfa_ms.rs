@@ -428,18 +428,7 @@ impl MinimumStateFit {
         }
         let n = modes.len();
         let neq = modes.shapes().nrows();
-        if damping.nrows() != n || damping.ncols() != n || self.a[0].nrows() != n {
-            return Err(Error::Singular {
-                stage: "the minimum-state plant".into(),
-                detail: format!(
-                    "shapes do not match: {n} modes, modal damping {} × {}, fit {} × {}",
-                    damping.nrows(),
-                    damping.ncols(),
-                    self.a[0].nrows(),
-                    self.a[0].ncols()
-                ),
-            });
-        }
+        super::rfa::check_fit_shapes("the minimum-state plant", n, damping, &self.a[0])?;
         let nf = if servo.is_some() { self.flaps() } else { 0 };
         check_channels(inputs, outputs, neq, nf)?;
         let nl = self.lags.len();
