@@ -31,8 +31,7 @@ fn a_fit_of_other_modes_is_an_input_error() {
     let damping = Mat::<f64>::zeros(6, 6);
     let e = fit
         .plant(&modes, &damping, 100.0, 1.225, &[], &[])
-        .err()
-        .expect("a 3-mode fit on a 6-mode plant is refused");
+        .expect_err("a 3-mode fit on a 6-mode plant is refused");
     match e {
         Error::Input(i) => {
             assert_eq!(i.field, "modes", "{i:?}");

@@ -314,7 +314,7 @@ impl LatticeBoxes {
     /// The warning for boxes far from square, if any.
     pub fn aspect_warning(&self) -> Option<String> {
         let ar = self.aspect_ratio();
-        (ar > LATTICE_MAX_ASPECT_RATIO || ar < 1.0 / LATTICE_MAX_ASPECT_RATIO).then(|| {
+        (!(1.0 / LATTICE_MAX_ASPECT_RATIO..=LATTICE_MAX_ASPECT_RATIO).contains(&ar)).then(|| {
             format!(
                 "doublet-lattice boxes of aspect ratio {ar:.3} (span {:.4} m, chord {:.4} m): MSC Nastran's guidelines keep box aspect ratios between 1/3 and 3; aero.dlm.spanwise_panels = {} would bring it to 1",
                 self.span_m,
