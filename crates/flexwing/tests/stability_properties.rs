@@ -229,3 +229,94 @@ fn statespace_flutter_does_not_depend_on_the_speed_grid() {
         }
     }
 }
+
+/// `k` with uncoupled stable states appended (zero rows of B, zero columns of C): the same
+/// transfer function, so the same loop.
+fn with_uncoupled(k: &StateSpace, poles: &[f64]) -> StateSpace {
+    let (n, m, p) = (k.a.nrows(), k.b.ncols(), k.c.nrows());
+    let nt = n + poles.len();
+    let mut states = k.states.clone();
+    states.extend((0..poles.len()).map(|i| format!("extra{i}")));
+    StateSpace {
+        a: Mat::from_fn(nt, nt, |i, j| match (i < n, j < n) {
+            (true, true) => k.a[(i, j)],
+            (false, false) if i == j => poles[i - n],
+            _ => 0.0,
+        }),
+        b: Mat::from_fn(nt, m, |i, j| if i < n { k.b[(i, j)] } else { 0.0 }),
+        c: Mat::from_fn(p, nt, |i, j| if j < n { k.c[(i, j)] } else { 0.0 }),
+        states,
+        ..k.clone()
+    }
+}
+
+/// An LQG compensator designed at 135 m/s (continuous, and sampled at 2 ms) with uncoupled
+/// stable poles appended at generated rates from 10⁻³ to 10¹² rad/s (for the sampled one,
+/// z from 0 to 0.999): the closed-loop boundary is the compensator's own. The appended poles
+/// are eigenvalues of A_cl exactly (their rows and columns do not couple), so the onset is the
+/// same to the bisection tolerance, 2·10⁻³ m/s, plus the sampled floor of `tolerance_m_s`.
+#[test]
+fn an_uncoupled_controller_pole_changes_nothing() {
+    use flexwing::analysis::control::{LqgOptions, design_lqg};
+    let model = goland();
+    let mut rng = Rng(7);
+    for dt in [0.0, 2e-3] {
+        let mut opts = LqgOptions::new(135.0, vec!["tip.phi".into(), "root.bending_moment".into()]);
+        opts.discrete_dt_s = (dt > 0.0).then_some(dt);
+        let k = design_lqg(&model, &opts).unwrap().controller;
+        let onset = |k: &StateSpace| {
+            let r = closed_loop_flutter(&model, k, &ClosedLoopOptions::default()).unwrap();
+            r.crossings
+                .iter()
+                .find(|c| c.direction == "onset")
+                .map(|c| c.speed_m_s)
+        };
+        let base = onset(&k).expect("the designed loop has a boundary below 300 m/s");
+        for _ in 0..4 {
+            let poles: Vec<f64> = (0..1 + rng.below(3))
+                .map(|_| {
+                    if dt > 0.0 {
+                        0.999 * rng.unit()
+                    } else {
+                        -rng.log(-3.0, 12.0)
+                    }
+                })
+                .collect();
+            let u = onset(&with_uncoupled(&k, &poles)).expect("the same boundary");
+            assert!(
+                (u - base).abs() <= tolerance_m_s(dt),
+                "dt {dt}, extra poles {poles:?}: {u} m/s against {base} m/s"
+            );
+        }
+    }
+}
+
+/// State-space flutter (Jones' two-lag C(k)) on a coarse grid against p-k (Theodorsen's exact
+/// C(k)) on a fine one: the two theories differ by the approximation of C(k) only (measured
+/// 137.386 against 137.0 m/s, 0.28 %); 1 % bounds it (Jones' |C(k)| error is below 1 % up to
+/// k = 1, and the Goland flutter k is 0.46).
+#[test]
+fn statespace_on_a_coarse_grid_agrees_with_pk_on_a_fine_one() {
+    let model = goland();
+    let pk = flutter(
+        &model,
+        &FlutterOptions {
+            speeds_m_s: Some((0..=250).map(|i| 50.0 + i as f64).collect()),
+            ..FlutterOptions::default()
+        },
+    )
+    .unwrap();
+    let u_pk = pk.sweep.points[0].speed_m_s;
+    let ss = flutter(
+        &model,
+        &FlutterOptions {
+            method: FlutterMethod::Statespace,
+            speeds_m_s: Some(vec![60.0, 210.0, 360.0]),
+            ..FlutterOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(ss.sweep.status(), "flutter", "{:?}", ss.sweep.findings);
+    let u_ss = ss.sweep.points[0].speed_m_s;
+    assert!((u_ss / u_pk - 1.0).abs() < 0.01, "{u_ss} vs p-k {u_pk}");
+}
