@@ -666,8 +666,16 @@ pub fn closed_loop_flutter(
         }
     });
     // A sampled-data loop's poles ln(z)/dt alias above the Nyquist frequency: branches of modes
-    // there do not follow their modes.
+    // there do not follow their modes. And its rates are resolved to the round-off of ln|z|/dt
+    // only: coarser than 10⁻⁴ of the wing's lowest frequency, the onset speed carries it.
     if controller.dt > 0.0 {
+        let floor = scale.threshold(c64::new(0.0, 0.0));
+        if floor > 1e-4 * scale.omega_ref_rad_s {
+            warnings.push(format!(
+                "the sample time {:e} s resolves the loop's growth rates only to ±{floor:.2e} 1/s (the round-off of ln|z|/dt, |z| − 1 ~ σ·dt): the onset speed carries that rate over the rate's slope",
+                controller.dt
+            ));
+        }
         let nyquist = std::f64::consts::PI / controller.dt;
         let above = plants
             .modes

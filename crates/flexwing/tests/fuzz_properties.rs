@@ -1,0 +1,270 @@
+//! A property fuzzer of the stability boundaries: generated wings (the Goland wing with its
+//! stiffness, mass, inertia, CG offset, elastic axis, mesh, servo and air scaled at random),
+//! each checked against metamorphic oracles that need no reference value:
+//!
+//! 1. **A controller's uncoupled dynamics change nothing.** A zero-gain controller of generated
+//!    order, pole set (integrators, delays, stable poles from 10⁻³ to 10¹² rad/s, complex pairs,
+//!    poles inside the unit circle) and sample time (continuous, 10⁻¹² to 10 s) closes the same
+//!    loop as a one-state continuous controller with a pole at −1 rad/s: the same onset speed
+//!    (to the bisection tolerance, plus the sampled loop's round-off floor 64ε/dt over the
+//!    growth rate's slope), or none for both.
+//! 2. **The speed grid changes nothing.** The state-space flutter sweep on a coarse grid (3–8
+//!    speeds) reports as its first flutter point the fine grid's (2 m/s steps), or says the
+//!    boundary is unresolved; it never reports a flutter speed above an instability it skipped.
+//!
+//! `FLEXWING_PROPFUZZ_SECONDS` (default: 8 cases, about 10 s) sets a time budget instead,
+//! `FLEXWING_PROPFUZZ_SEED` (default 1) the seed; each failure names its seed, case and
+//! overrides, so `--set` reproduces it at the command line.
+
+use faer::Mat;
+use flexwing::analysis::closed_loop::{ClosedLoopOptions, closed_loop_flutter};
+use flexwing::analysis::flutter::{FlutterMethod, FlutterOptions, flutter};
+use flexwing::model::Model;
+use flexwing::model::overrides::{Override, load_with};
+use flexwing::statespace::StateSpace;
+
+/// SplitMix64.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    fn log(&mut self, lo: f64, hi: f64) -> f64 {
+        10f64.powf(lo + (hi - lo) * self.unit())
+    }
+}
+
+/// A generated wing: Goland's values scaled by factors within a range that keeps it a wing
+/// (positive definite, an aerodynamic segment), as `--set` overrides.
+fn wing(rng: &mut Rng) -> Vec<Override> {
+    let mut sets = vec![
+        ("segment.1.EI", 9.77e6 * rng.log(-0.5, 0.5)),
+        ("segment.1.GJ", 0.987e6 * rng.log(-0.5, 0.5)),
+        ("segment.1.m", 35.71 * rng.log(-0.3, 0.3)),
+        ("segment.1.j", 8.64 * rng.log(-0.3, 0.3)),
+        ("segment.1.cg_offset", 0.18288 * (2.0 * rng.unit() - 0.5)),
+        ("segment.1.elastic_axis", 0.25 + 0.2 * rng.unit()),
+        ("segment.1.elements", (4 + rng.below(27)) as f64),
+        ("actuator.omega", 50.0 + 250.0 * rng.unit()),
+        ("aero.density", 0.4 + 0.9 * rng.unit()),
+    ];
+    if rng.below(3) == 0 {
+        sets.push(("flap.1.hinge", 0.7 + 0.2 * rng.unit()));
+    }
+    sets.into_iter()
+        .map(|(path, value)| Override {
+            path: path.into(),
+            value,
+        })
+        .collect()
+}
+
+fn zero_gain_controller(blocks: &[(f64, f64)], dt: f64) -> StateSpace {
+    let n: usize = blocks.iter().map(|b| if b.1 == 0.0 { 1 } else { 2 }).sum();
+    let mut a = Mat::zeros(n, n);
+    let mut i = 0;
+    for &(re, im) in blocks {
+        a[(i, i)] = re;
+        if im != 0.0 {
+            a[(i + 1, i + 1)] = re;
+            a[(i, i + 1)] = im;
+            a[(i + 1, i)] = -im;
+            i += 1;
+        }
+        i += 1;
+    }
+    let inputs = vec!["tip.phi".to_string(), "root.bending_moment".to_string()];
+    let outputs = vec!["flap1.command".to_string()];
+    StateSpace {
+        a,
+        b: Mat::zeros(n, 2),
+        c: Mat::zeros(1, n),
+        d: Mat::zeros(1, 2),
+        dt,
+        states: (1..=n).map(|k| format!("x{k}")).collect(),
+        inputs,
+        outputs,
+    }
+}
+
+fn random_controller(rng: &mut Rng) -> StateSpace {
+    let dt = if rng.below(2) == 0 {
+        0.0
+    } else {
+        rng.log(-12.0, 1.0)
+    };
+    let blocks: Vec<(f64, f64)> = (0..1 + rng.below(4))
+        .map(|_| {
+            let l = match rng.below(4) {
+                0 => (0.0, 0.0),
+                1 => (-rng.log(-3.0, 12.0), 0.0),
+                2 => (-rng.log(-3.0, 6.0), rng.log(-3.0, 6.0)),
+                _ => (-rng.log(-1.0, 12.0), 0.0),
+            };
+            if dt == 0.0 {
+                return l;
+            }
+            match rng.below(3) {
+                0 => (0.0, 0.0),
+                1 => (0.999 * (2.0 * rng.unit() - 1.0), 0.0),
+                _ => {
+                    let r = (l.0 * dt).exp();
+                    (r * (l.1 * dt).cos(), r * (l.1 * dt).sin())
+                }
+            }
+        })
+        .collect();
+    zero_gain_controller(&blocks, dt)
+}
+
+/// The loop's first onset (−∞: unstable at the lowest speed) and the growth rate's slope
+/// (1/s per m/s) across the sweep step that brackets it.
+fn onset(model: &Model, k: &StateSpace) -> Result<(Option<f64>, f64), String> {
+    let r =
+        closed_loop_flutter(model, k, &ClosedLoopOptions::default()).map_err(|e| e.to_string())?;
+    let u = r
+        .crossings
+        .iter()
+        .find(|c| c.direction == "onset")
+        .map(|c| c.speed_m_s)
+        .or((r.status == "unstable_at_lowest").then_some(f64::NEG_INFINITY));
+    let slope = u
+        .and_then(|u| r.speeds_m_s.windows(2).position(|w| w[0] <= u && u <= w[1]))
+        .map_or(f64::INFINITY, |i| {
+            let g = &r.growth_rate_1_s;
+            (g[i + 1] - g[i]) / (r.speeds_m_s[i + 1] - r.speeds_m_s[i])
+        });
+    Ok((u, slope))
+}
+
+/// Runs the oracles on one generated case; `Err` describes a violation.
+fn check_case(rng: &mut Rng) -> Result<(), String> {
+    let sets = wing(rng);
+    let model = load_with(
+        Some(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../examples/goland_wing.toml"
+        ))),
+        &sets,
+    )
+    .map_err(|e| format!("the generated case is refused: {e}"))?;
+    // 1. Uncoupled controller dynamics.
+    let (plain, slope) = onset(&model, &zero_gain_controller(&[(-1.0, 0.0)], 0.0))?;
+    for _ in 0..3 {
+        let k = random_controller(rng);
+        let (u, _) = onset(&model, &k)?;
+        // The sampled loop's rate is resolved to 64ε/dt: the onset moves by that over the
+        // rate's slope (a quarter of the secant's, for the curvature within the step).
+        let floor = if k.dt > 0.0 {
+            64.0 * f64::EPSILON / k.dt / (0.25 * slope.abs())
+        } else {
+            0.0
+        };
+        let same = match (plain, u) {
+            (None, None) => true,
+            (Some(a), Some(b)) if a.is_infinite() || b.is_infinite() => a == b,
+            (Some(a), Some(b)) => (a - b).abs() <= 2e-3 + floor,
+            _ => false,
+        };
+        if !same {
+            return Err(format!(
+                "zero-gain controller (dt {}, A {:?}) gives onset {u:?}, the plain loop {plain:?}",
+                k.dt, k.a
+            ));
+        }
+    }
+    // 2. The speed grid.
+    let run = |speeds: Vec<f64>| {
+        flutter(
+            &model,
+            &FlutterOptions {
+                method: FlutterMethod::Statespace,
+                speeds_m_s: Some(speeds),
+                ..FlutterOptions::default()
+            },
+        )
+        .map_err(|e| e.to_string())
+    };
+    let fine = run((0..=125).map(|i| 50.0 + 2.0 * i as f64).collect())?;
+    if fine.sweep.status() == "flutter" {
+        let u_fine = fine.sweep.points[0].speed_m_s;
+        let lo = 50.0 + 30.0 * rng.unit();
+        let n = 3 + rng.below(6);
+        let step = (300.0 - lo) / (n - 1) as f64;
+        let speeds: Vec<f64> = (0..n).map(|i| lo + step * i as f64).collect();
+        let coarse = run(speeds.clone())?;
+        match coarse.sweep.status() {
+            "flutter" => {
+                let u = coarse.sweep.points[0].speed_m_s;
+                // The fine grid starts at 50 m/s: a coarse grid starting higher can only miss
+                // an onset below its own start, which it then reports as unstable at lowest.
+                if (u - u_fine).abs() > 2e-3 && u_fine >= lo {
+                    return Err(format!(
+                        "coarse grid {speeds:?}: first flutter point {u} m/s, fine grid {u_fine} m/s"
+                    ));
+                }
+            }
+            "unresolved" | "unstable_at_lowest_speed" => {}
+            other => {
+                return Err(format!(
+                    "coarse grid {speeds:?}: status {other}, fine grid flutter at {u_fine} m/s; findings {:?}",
+                    coarse.sweep.findings
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn stability_boundaries_hold_their_metamorphic_relations() {
+    let seed: u64 = std::env::var("FLEXWING_PROPFUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
+    let budget = std::env::var("FLEXWING_PROPFUZZ_SECONDS")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok());
+    let start = std::time::Instant::now();
+    let mut failures = Vec::new();
+    let mut case = 0u64;
+    loop {
+        let done = match budget {
+            Some(b) => start.elapsed().as_secs_f64() >= b,
+            None => case >= 8,
+        };
+        if done {
+            break;
+        }
+        let mut rng = Rng(seed.wrapping_mul(1_000_003).wrapping_add(case));
+        let sets = wing(&mut Rng(rng.0));
+        if let Err(e) = check_case(&mut rng) {
+            let set: Vec<String> = sets
+                .iter()
+                .map(|o| format!("--set {}={}", o.path, o.value))
+                .collect();
+            eprintln!("FINDING seed {seed} case {case}: {e}\n  {}", set.join(" "));
+            failures.push(case);
+        }
+        case += 1;
+    }
+    eprintln!(
+        "property fuzz: seed {seed}, {case} cases in {:.1} s, {} finding(s)",
+        start.elapsed().as_secs_f64(),
+        failures.len()
+    );
+    assert!(
+        failures.is_empty(),
+        "cases {failures:?} (stderr names each)"
+    );
+}
