@@ -32,6 +32,13 @@ pub struct Flexibility<'a> {
 }
 
 impl Flexibility<'_> {
+    /// The same wing on other root springs (v, θ, φ) where it keeps a root DoF: an infinite one
+    /// holds that DoF (no root motion), as the soft-spring deflation of the modal solver needs.
+    pub fn with_root_springs(mut self, springs: [f64; 3]) -> Self {
+        self.root_springs = springs;
+        self
+    }
+
     /// Per element, root to tip: length (m), 1/EI, 1/GJ.
     fn elements(&self) -> impl DoubleEndedIterator<Item = [f64; 3]> + '_ {
         self.runs.iter().flat_map(|r| {

@@ -163,6 +163,11 @@ impl Structure {
     pub fn root_spring(&self) -> Option<f64> {
         self.root_spring
     }
+    /// The spring on each root DoF (v, θ, φ; N/m, N·m/rad) where the DoF is kept: the penalty's
+    /// or the elastic root's; meaningless where the DoF is eliminated.
+    pub fn root_springs(&self) -> [f64; 3] {
+        self.root_springs
+    }
     /// Dense M; built on first use. Callers on large models use [`Structure::mass_band`].
     pub fn mass(&self) -> MatRef<'_, f64> {
         self.dense().0.as_ref()

@@ -69,7 +69,9 @@ pub(super) fn estimate(s: &Structure, modes: &Modes) -> Vec<Accuracy> {
                     fb * (kb * h).powi(4) / 1440.0 + ft * (kt * h).powi(2) / 24.0
                 })
                 .fold(0.0, f64::max);
-            let l1 = modes.omega_rad_s[0].powi(2);
+            // The inverse operator's lowest eigenvalue: ω₁², or the lowest wing mode's where
+            // soft root springs were deflated (their rigid-like modes are not in its operator).
+            let l1 = modes.reference_omega2;
             let through_k = f64::EPSILON * (lmax / (w * w)).powf(0.75);
             let through_f = f64::EPSILON * ((elements as f64).sqrt() + w * w / l1);
             let roundoff = match modes.solver {

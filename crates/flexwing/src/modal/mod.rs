@@ -21,8 +21,11 @@
 
 pub mod accuracy;
 pub mod lanczos;
+mod mac;
+mod soft_root;
 mod sparse;
 
+pub use mac::mac;
 pub use sparse::{InverseOperator, ModalOptions, Solver, SolverPath};
 
 use faer::{Mat, MatRef, Side};
@@ -88,6 +91,9 @@ pub struct Modes {
     /// mode i is number `first_index + i + 1` of the full spectrum. `Some(0)` for the lowest
     /// modes, more above a Lanczos shift; `None` where the count could not be resolved.
     pub first_index: Option<usize>,
+    /// The lowest eigenvalue (rad²/s²) of the operator that gave the modes (ω₁², or the lowest
+    /// wing mode's with soft root springs deflated): the scale of the inverse-problem round-off.
+    reference_omega2: f64,
 }
 
 /// An eigenpair removed by the penalty-clamp filter, with the energies that classified it.
@@ -229,6 +235,7 @@ impl Modes {
             dropped: self.dropped.clone(),
             warnings: self.warnings.clone(),
             first_index: self.first_index,
+            reference_omega2: self.reference_omega2,
         }
     }
     pub fn f_hz(&self) -> Vec<f64> {
@@ -249,6 +256,69 @@ pub fn available(s: &Structure) -> usize {
 
 /// Largest backward error a Lanczos pair may have (measured: below 3e-15 up to 10⁶ elements).
 pub const MAX_BACKWARD_ERROR: f64 = 1e-10;
+/// Largest backward error a dense pair may have: the accuracy the README claims of the solver
+/// (the lowest modes measure ~1e-16).
+pub const MAX_BACKWARD_ERROR_DENSE: f64 = 1e-8;
+
+/// Every pair either path returns is checked in the original pencil: a backward error
+/// ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) above [`MAX_BACKWARD_ERROR`] (Lanczos) or [`MAX_BACKWARD_ERROR_DENSE`]
+/// means the solve went wrong, not round-off: a failed analysis naming the mode, its residual
+/// and a remedy, never a mode table. Exception, warned instead: the dense path's highest modes,
+/// above √(λ_ref·λ_max) where `finish` takes the K Rayleigh quotient, whose shapes the
+/// flexibility reduction gets only to ε·λ/λ_ref (measured up to 3e-8 on 180-DoF complete
+/// solves); their ω is the Rayleigh quotient's, second order in the shape error.
+fn check_residuals(s: &Structure, modes: &mut Modes, path: SolverPath) -> Result<(), Error> {
+    let (max, high) = match path {
+        SolverPath::Dense => (
+            MAX_BACKWARD_ERROR_DENSE,
+            (modes.reference_omega2 * accuracy::lambda_max_bound(s)).sqrt(),
+        ),
+        SolverPath::Lanczos(_) => (MAX_BACKWARD_ERROR, f64::INFINITY),
+    };
+    let bad = |r: f64| r.is_nan() || r > max; // NaN fails too: not `r > max`
+    let is_high = |i: usize| modes.omega_rad_s[i].powi(2) > high;
+    let high_bad: Vec<usize> = (0..modes.len())
+        .filter(|&i| is_high(i) && bad(modes.residuals[i]) && modes.residuals[i].is_finite())
+        .collect();
+    if let (Some(&first), Some(worst)) = (
+        high_bad.first(),
+        high_bad
+            .iter()
+            .map(|&i| modes.residuals[i])
+            .reduce(f64::max),
+    ) {
+        modes.warnings.push(format!(
+            "{} of the highest modes (from mode {}, {:.4e} rad/s) have shape residuals up to \
+             {worst:.1e} > {max:.0e}: the dense reduction resolves their shapes only to \
+             ε·λ/λ₁ (their frequencies are Rayleigh quotients); use fewer modes or a coarser mesh \
+             where the shapes matter",
+            high_bad.len(),
+            first + 1,
+            modes.omega_rad_s[first]
+        ));
+    }
+    let Some((i, r)) = (0..modes.len())
+        .map(|i| (i, modes.residuals[i]))
+        .find(|&(i, r)| bad(r) && !high_bad.contains(&i))
+    else {
+        return Ok(());
+    };
+    Err(Error::non_finite(
+        "modal analysis",
+        format!(
+            "mode {} ({:.6e} rad/s) by the {} solver: residual ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) = {r:.1e} > \
+             {max:.0e}, the solver's accuracy (hint: a very soft or very stiff \
+             root spring or property contrast: try the other solver (`--solver dense` below \
+             20000 DoFs), or springs closer to the wing's stiffness)",
+            i + 1,
+            modes.omega_rad_s[i],
+            match path {
+                SolverPath::Dense => "dense",
+                SolverPath::Lanczos(_) => "Lanczos",
+            }
+        ),
+    ))
+}
 
 /// The lowest `count` modes (all of them with `None`), by the solver [`Solver::Auto`] picks.
 pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
@@ -276,7 +346,7 @@ pub fn solve_with(
     }
     let path = opts.path(s, count);
     let mut filter = PenaltyFilter::default();
-    let (omega2, phi, inverse_residuals) = match path {
+    let (omega2, phi, inverse_residuals, lambda_ref) = match path {
         SolverPath::Dense => {
             if opts.shift_rad2_s2 != 0.0 {
                 return Err(InputError::new(
@@ -287,34 +357,29 @@ pub fn solve_with(
                 .into());
             }
             s.check_dense("the dense eigensolver")?;
-            let (w, p) = dense_pairs(s, count, &mut filter)?;
+            let (w, p, lref) = match soft_root::pairs(s, count)? {
+                Some(d) => (d.omega2, d.phi, d.lambda_ref),
+                None => {
+                    let (w, p) = dense_pairs(s, count, &mut filter)?;
+                    let l1 = w[0];
+                    (w, p, l1)
+                }
+            };
             let r = vec![f64::NAN; w.len()];
-            (w, p, r)
+            (w, p, r, lref)
         }
-        SolverPath::Lanczos(inverse) => sparse::pairs(s, count, opts, inverse, &mut filter)?,
+        SolverPath::Lanczos(inverse) => {
+            let (w, p, r) = sparse::pairs(s, count, opts, inverse, &mut filter)?;
+            let l1 = w.first().copied().unwrap_or(0.0);
+            (w, p, r, l1)
+        }
     };
-    let mut modes = finish(s, omega2, phi, inverse_residuals);
+    let mut modes = finish(s, omega2, phi, inverse_residuals, lambda_ref);
     check_spectrum(&modes)?;
     let top = modes.omega_rad_s.last().copied().unwrap_or(0.0);
     modes.warnings = filter.warnings(top);
     modes.dropped = filter.dropped;
-    // Every pair the Lanczos path returns is checked in the original pencil: a backward error
-    // ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) above this means the iteration went wrong, not round-off (~1e-16).
-    if matches!(path, SolverPath::Lanczos(_))
-        && let Some((i, r)) = modes
-            .residuals
-            .iter()
-            .enumerate()
-            // NaN fails too: not `r > MAX`.
-            .find(|&(_, r)| r.is_nan() || *r > MAX_BACKWARD_ERROR)
-    {
-        return Err(Error::NoConvergence {
-            what: format!(
-                "Lanczos mode {}: residual ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) = {r:.1e} > {MAX_BACKWARD_ERROR:.0e}",
-                i + 1
-            ),
-        });
-    }
+    check_residuals(s, &mut modes, path)?;
     modes.first_index = sturm_check(s, &modes, opts.shift_rad2_s2 != 0.0)?;
     if modes.first_index.is_none() {
         modes.warnings.push(format!(
@@ -444,7 +509,7 @@ fn sturm_check(s: &Structure, modes: &Modes, shifted: bool) -> Result<Option<usi
     let place = |x: f64| {
         let gap = (STURM_MARGIN * x)
             .max(resolution)
-            .max(1e3 * f64::EPSILON * x * (x / lo));
+            .max(1e3 * f64::EPSILON * x * (x / modes.reference_omega2));
         (gap < 0.5 * x).then_some(x - gap)
     };
     let (Some(s_lo), Some(s_hi)) = (place(lo), place(hi)) else {
@@ -544,12 +609,22 @@ fn dense_pairs(
 pub fn all_modes(s: &Structure) -> Result<Modes, Error> {
     s.check_dense("the complete modal basis")?;
     let n = s.len();
-    let (mu, phi) = reduced_flexibility_eigen(s, n)?;
     // `finish` takes the better Rayleigh quotient per mode and restores ascending order where the
     // highest modes' μ (round-off) misplaced them.
-    let omega2 = mu.iter().map(|m| 1.0 / m).collect();
-    let mut modes = finish(s, omega2, phi, vec![f64::NAN; n]);
+    let (omega2, phi, lref) = match soft_root::pairs(s, n)? {
+        Some(d) => (d.omega2, d.phi, d.lambda_ref),
+        None => {
+            let (mu, phi) = reduced_flexibility_eigen(s, n)?;
+            (
+                mu.iter().map(|m| 1.0 / m).collect::<Vec<_>>(),
+                phi,
+                1.0 / mu[0],
+            )
+        }
+    };
+    let mut modes = finish(s, omega2, phi, vec![f64::NAN; n], lref);
     check_spectrum(&modes)?;
+    check_residuals(s, &mut modes, SolverPath::Dense)?;
     modes.accuracy = accuracy::estimate(s, &modes);
     Ok(modes)
 }
@@ -634,12 +709,14 @@ fn reduced_flexibility_eigen(s: &Structure, count: usize) -> Result<(Vec<f64>, M
 }
 
 /// Shared post-processing of both paths: mass orthonormalisation, sign rule, energy fractions,
-/// labels, names and residuals. `omega2` are the solver's eigenvalues (ascending).
+/// labels, names and residuals. `omega2` are the solver's eigenvalues (ascending), `lambda_ref`
+/// the lowest eigenvalue of the operator that gave them (ω₁², see [`soft_root`] otherwise).
 fn finish(
     s: &Structure,
     omega2: Vec<f64>,
     mut phi: Mat<f64>,
     inverse_residuals: Vec<f64>,
+    lambda_ref: f64,
 ) -> Modes {
     let n = s.len();
     let kept = phi.ncols();
@@ -690,7 +767,7 @@ fn finish(
         // inverse operator (error ~ε·ω²/ω₁², good for low modes: the solver's value). Each mode
         // takes the one with the smaller round-off.
         let rq_k: f64 = phi.col(j).transpose() * kphi.col(0);
-        let omega2_j = if rq_k * rq_k > omega2[0] * lmax {
+        let omega2_j = if rq_k * rq_k > lambda_ref * lmax {
             rq_k
         } else {
             omega2[j]
@@ -734,12 +811,22 @@ fn finish(
         let inv = take(&inverse_residuals);
         labels = order.iter().map(|&k| labels[k]).collect();
         phi = Mat::from_fn(n, kept, |i, j| phi[(i, order[j])]);
-        return finish_named(phi, omega, bf, tf, labels, residuals, inv);
+        return finish_named(phi, omega, bf, tf, labels, residuals, inv, lambda_ref);
     }
-    finish_named(phi, omega, bf, tf, labels, residuals, inverse_residuals)
+    finish_named(
+        phi,
+        omega,
+        bf,
+        tf,
+        labels,
+        residuals,
+        inverse_residuals,
+        lambda_ref,
+    )
 }
 
 /// The [`Modes`] of `finish`, named by family in frequency order.
+#[allow(clippy::too_many_arguments)]
 fn finish_named(
     phi: Mat<f64>,
     omega: Vec<f64>,
@@ -748,6 +835,7 @@ fn finish_named(
     labels: Vec<ModeLabel>,
     residuals: Vec<f64>,
     inverse_residuals: Vec<f64>,
+    reference_omega2: f64,
 ) -> Modes {
     let names = family_names(&bf);
     Modes {
@@ -764,6 +852,7 @@ fn finish_named(
         accuracy: Vec::new(),
         dropped: Vec::new(),
         warnings: Vec::new(),
+        reference_omega2,
     }
 }
 
@@ -783,23 +872,6 @@ fn family_names(bending_fraction: &[f64]) -> Vec<String> {
             }
         })
         .collect()
-}
-
-/// Modal assurance criterion MAC(a_i, b_j) = (a_iᵀ b_j)² / ((a_iᵀ a_i)(b_jᵀ b_j)) for every pair of
-/// columns: 1 for parallel shapes, 0 for orthogonal ones.
-pub fn mac(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    assert_eq!(a.nrows(), b.nrows(), "MAC needs shapes over the same DoFs");
-    let ab = a.transpose() * b;
-    let aa: Vec<f64> = (0..a.ncols()).map(|i| a.col(i).squared_norm_l2()).collect();
-    let bb: Vec<f64> = (0..b.ncols()).map(|j| b.col(j).squared_norm_l2()).collect();
-    Mat::from_fn(a.ncols(), b.ncols(), |i, j| {
-        let d = aa[i] * bb[j];
-        if d == 0.0 {
-            0.0
-        } else {
-            ab[(i, j)] * ab[(i, j)] / d
-        }
-    })
 }
 
 #[cfg(test)]
@@ -828,75 +900,4 @@ mod penalty_filter_tests {
 }
 
 #[cfg(test)]
-mod sturm_tests {
-    use super::*;
-    use crate::assembly::{assemble, band::sturm_count};
-    use crate::model::Model;
-
-    /// The Sturm count between consecutive eigenvalues of the paper wing (dense solve, all
-    /// modes) is the eigenvalue's index: Sylvester's law of inertia on K − σM.
-    #[test]
-    fn sturm_count_is_the_index_between_eigenvalues() {
-        let s = assemble(&Model::paper_wing());
-        let m = solve(&s, None).unwrap();
-        let w2: Vec<f64> = m.omega_rad_s.iter().map(|w| w * w).collect();
-        for i in 0..w2.len() - 1 {
-            let sigma = 0.5 * (w2[i] + w2[i + 1]);
-            let c = sturm_count(s.stiffness_band(), s.mass_band(), sigma).unwrap();
-            assert_eq!(c, i + 1, "σ between modes {} and {}", i + 1, i + 2);
-        }
-        assert_eq!(
-            sturm_count(s.stiffness_band(), s.mass_band(), 0.5 * w2[0]),
-            Some(0)
-        );
-        assert_eq!(m.first_index, Some(0));
-    }
-
-    /// A result with a mode taken out is refused, never returned: the count sees the gap.
-    #[test]
-    fn a_missing_mode_is_detected() {
-        let s = assemble(&Model::paper_wing());
-        let mut m = solve(&s, Some(6)).unwrap();
-        assert_eq!(sturm_check(&s, &m, false).unwrap(), Some(0));
-        let full = m.omega_rad_s.clone();
-        m.omega_rad_s.remove(2);
-        let e = sturm_check(&s, &m, false).unwrap_err().to_string();
-        assert!(e.contains("a mode was missed"), "{e}");
-        m.omega_rad_s = full[1..].to_vec();
-        let e = sturm_check(&s, &m, false).unwrap_err().to_string();
-        assert!(e.contains("below the lowest mode"), "{e}");
-    }
-
-    /// Modes above a Lanczos shift carry their place in the full spectrum (the dense solve's
-    /// numbering of the same eigenvalues).
-    #[test]
-    fn shifted_modes_know_their_place_in_the_spectrum() {
-        let model = crate::model::Model::from_case(&{
-            let mut c = crate::model::paper_wing_case();
-            for seg in &mut c.segments {
-                seg.elements *= 20;
-            }
-            c
-        })
-        .unwrap();
-        let s = assemble(&model);
-        let all = solve(&s, Some(12)).unwrap();
-        let shift_hz = 0.5 * (all.f_hz()[4] + all.f_hz()[5]);
-        let opts = ModalOptions {
-            solver: Solver::Lanczos,
-            shift_rad2_s2: (2.0 * std::f64::consts::PI * shift_hz).powi(2),
-            ..ModalOptions::default()
-        };
-        let shifted = solve_with(&s, Some(4), &opts).unwrap();
-        let first = shifted.first_index.expect("resolvable at this mesh");
-        for (i, w) in shifted.omega_rad_s.iter().enumerate() {
-            let dense = all.omega_rad_s[first + i];
-            assert!(
-                (w - dense).abs() < 1e-8 * dense,
-                "mode {}: {w} vs {dense}",
-                first + i + 1
-            );
-        }
-        assert!(first >= 4, "the modes above the shift start at {first}");
-    }
-}
+mod sturm_tests;
