@@ -400,12 +400,24 @@ pub fn run(mut a: Args, opts: &Options) -> Result<(), Error> {
         eprintln!("warning: {w}");
     }
     if let Some(conditions) = conditions {
-        let bar = crate::common::progress_bar(opts, conditions.len() as u64, "conditions");
+        let progress = crate::progress::Progress::new(
+            opts,
+            conditions.len() as u64,
+            "flutter boundary",
+            "conditions",
+        );
         let boundary = opts.timed(
             &format!("flutter boundary, {} conditions", conditions.len()),
-            || analysis.boundary(&conditions, &|| bar.inc(1)),
-        )?;
-        bar.finish_and_clear();
+            || analysis.boundary(&conditions, &|| progress.inc()),
+        );
+        progress.finish();
+        let flag = if a.densities.is_some() {
+            "--densities"
+        } else {
+            "--altitudes"
+        };
+        let boundary =
+            boundary.map_err(|e| crate::common::flag_names(e, &[("conditions", flag)]))?;
         return print_boundary(&a, opts, &model.title, &boundary, (u_lo, u_hi));
     }
     let n = analysis.basis().len();

@@ -11,6 +11,7 @@ mod flutter;
 mod frf;
 mod matrices;
 mod modes;
+mod progress;
 mod report;
 mod simulate;
 mod statespace;

@@ -277,7 +277,7 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
         .map_err(|e| Error::NoConvergence {
             what: format!("thread pool: {e}"),
         })?;
-    let bar = crate::common::progress(opts, todo.len() as u64, "sweep points");
+    let bar = crate::progress::Progress::new(opts, todo.len() as u64, "sweep", "points");
     let failures = Mutex::new(0usize);
     let start = std::time::Instant::now();
     let result: Result<(), Error> = pool.install(|| {
@@ -297,11 +297,11 @@ pub fn run(a: Args, sets: &[String], opts: &Options) -> Result<(), Error> {
             }
             row.extend(cells);
             journal.lock().expect("journal").append(&row)?;
-            bar.inc(1);
+            bar.inc();
             Ok(())
         })
     });
-    bar.finish_and_clear();
+    bar.finish();
     result?;
     journal.into_inner().expect("journal").finish()?;
     let failed = *failures.lock().expect("counter");

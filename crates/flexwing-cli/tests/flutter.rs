@@ -380,3 +380,78 @@ fn penalty_clamp_filter_is_never_silent() {
     assert!(!v["penalty_dropped"].as_array().unwrap().is_empty());
     assert!(!v["penalty_warnings"].as_array().unwrap().is_empty());
 }
+
+/// A long --densities run says on stderr what it will cost once its first conditions are timed
+/// (no terminal here, so no bar: the estimate line), and Ctrl-C stops it at once: the process
+/// dies of SIGINT, as every interrupted command does, instead of running on for hours.
+#[test]
+fn a_long_density_sweep_estimates_its_time_and_stops_on_ctrl_c() {
+    use std::io::BufRead;
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_flexwing"))
+        .args(["flutter", &goland(), "--densities", "0.4:1.2:30000"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let err = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(err).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let estimate = loop {
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(line) if line.contains("about") => break line,
+            Ok(_) => {}
+            Err(e) => {
+                child.kill().ok();
+                panic!("no estimate on stderr: {e}");
+            }
+        }
+    };
+    assert!(
+        estimate.starts_with("flutter boundary: about ")
+            && estimate.contains(" for 30000 conditions (")
+            && estimate.contains("Ctrl-C stops it"),
+        "{estimate}"
+    );
+    let sent = Instant::now();
+    // SAFETY: signalling our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if sent.elapsed() > Duration::from_secs(5) {
+            child.kill().ok();
+            panic!("still running 5 s after SIGINT");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert_eq!(status.signal(), Some(libc::SIGINT), "{status:?}");
+}
+
+/// docs/errors.md row 36: a flutter boundary whose results cannot fit is refused before the
+/// sweep (every condition keeps its branches), naming the flag, not found out of memory after
+/// hours.
+#[test]
+fn a_boundary_beyond_memory_is_refused_up_front() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_flexwing"))
+        .args(["flutter", &goland(), "--densities", "0.4:1.2:1000000"])
+        .env("FLEXWING_MEMORY_LIMIT_MIB", "1024")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--densities: the flutter boundary of 1000000 conditions needs about")
+            && e.contains("1.0 GiB available"),
+        "{e}"
+    );
+}

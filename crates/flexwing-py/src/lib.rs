@@ -26,6 +26,8 @@ use flexwing::analysis::{Air, mode_count};
 use flexwing::model::overrides::{self, Override};
 use flexwing::sweep::{Analysis, Axis, Design};
 
+mod interrupt;
+
 create_exception!(
     flexwing,
     AnalysisError,
@@ -674,13 +676,11 @@ impl Model {
             ..FlutterOptions::default()
         };
         if let Some(conditions) = conditions {
-            let (analysis, b) = py
-                .detach(|| {
-                    let analysis = FlutterAnalysis::new(&self.model, &options)?;
-                    let b = analysis.boundary(&conditions, &|| {})?;
-                    Ok((analysis, b))
-                })
-                .map_err(py_err)?;
+            let (analysis, b) = interrupt::detach(py, || {
+                let analysis = FlutterAnalysis::new(&self.model, &options)?;
+                let b = analysis.boundary(&conditions, &|| {})?;
+                Ok((analysis, b))
+            })?;
             return Ok(Py::new(py, FlutterBoundary::new(py, &analysis, &b)?)?.into_any());
         }
         let (analysis, r) = py
@@ -894,22 +894,20 @@ impl Model {
                 outputs: outputs.clone().unwrap_or_default(),
                 ..PlantOptions::new(u)
             };
-            let (sim, n) = py
-                .detach(|| {
-                    let n = steps(&options)?;
-                    let p = flexwing::analysis::plant::plant(&self.model, &plant_options)
-                        .map_err(|e| self.locate(e))?;
-                    let sim = flexwing::analysis::plant::simulate(
-                        &self.model,
-                        &p,
-                        dt,
-                        hold,
-                        &options.signals,
-                        n.steps,
-                    )?;
-                    Res::Ok((sim, n))
-                })
-                .map_err(py_err)?;
+            let (sim, n) = interrupt::detach(py, || {
+                let n = steps(&options)?;
+                let p = flexwing::analysis::plant::plant(&self.model, &plant_options)
+                    .map_err(|e| self.locate(e))?;
+                let sim = flexwing::analysis::plant::simulate(
+                    &self.model,
+                    &p,
+                    dt,
+                    hold,
+                    &options.signals,
+                    n.steps,
+                )?;
+                Res::Ok((sim, n))
+            })?;
             let label = match (hold, sim.saturated) {
                 (_, true) => "zoh, saturated actuator",
                 (flexwing::time::Hold::Zoh, false) => "zoh",
@@ -932,14 +930,12 @@ impl Model {
                 notes,
             ));
         }
-        let r = py
-            .detach(|| {
-                steps(&options)?;
-                let st = self.structural(inputs.clone(), outputs.unwrap_or_default())?;
-                st.simulate(&options, &mut || {})
-                    .map_err(|e| self.locate(e))
-            })
-            .map_err(py_err)?;
+        let r = interrupt::detach(py, || {
+            steps(&options)?;
+            let st = self.structural(inputs.clone(), outputs.unwrap_or_default())?;
+            st.simulate(&options, &mut || {})
+                .map_err(|e| self.locate(e))
+        })?;
         Ok(time_history(
             py,
             r.history,
@@ -1661,17 +1657,22 @@ struct SweepPlan {
 }
 
 impl SweepPlan {
-    fn row(&self, p: usize) -> Vec<String> {
+    /// The CSV row of point `p`; Err only for [`flexwing::Error::Interrupted`] (any other
+    /// failure is the row's `error` cell).
+    fn row(&self, p: usize) -> Res<Vec<String>> {
         let values = &self.points[p];
         let mut sets = self.base.clone();
         sets.extend(flexwing::sweep::overrides_at(&self.axes, values));
         let outcome =
             overrides::model_from_table(&self.table, &self.text, self.file.as_deref(), &sets)
                 .and_then(|m| self.analysis.evaluate(&m));
+        if let Err(flexwing::Error::Interrupted) = outcome {
+            return Err(flexwing::Error::Interrupted);
+        }
         let mut row = vec![p.to_string()];
         row.extend(values.iter().map(|v| v.to_string()));
         row.extend(flexwing::sweep::result_cells(&self.analysis, outcome).0);
-        row
+        Ok(row)
     }
 }
 
@@ -1805,7 +1806,7 @@ impl SweepPlan {
     /// (a path that names no field, a case that cannot run the analysis, an explicit mode
     /// count the model cannot give) is raised for the whole sweep. Returns point 0's row.
     fn check(&self, py: Python<'_>) -> PyResult<Vec<String>> {
-        py.detach(|| {
+        interrupt::detach(py, || {
             let first = self
                 .points
                 .first()
@@ -1823,13 +1824,14 @@ impl SweepPlan {
             row.extend(flexwing::sweep::result_cells(&self.analysis, Ok(values)).0);
             Ok(row)
         })
-        .map_err(py_err)
     }
 
     /// rows(points, jobs=None) -> list[list[str]]
     ///
     /// The CSV rows of these points (a point's failure is its `error` cell, as in the CLI's
     /// file), computed in parallel on `jobs` threads [default: all cores], GIL released.
+    /// Ctrl-C stops it between points: the `KeyboardInterrupt` raised carries the rows of the
+    /// points that finished as its `_flexwing_rows` attribute.
     #[pyo3(signature = (points, jobs=None))]
     fn rows(
         &self,
@@ -1857,17 +1859,7 @@ impl SweepPlan {
                 ),
             ));
         }
-        py.detach(|| {
-            use rayon::prelude::*;
-            if jobs == 1 {
-                return Ok(points.iter().map(|&p| self.row(p)).collect());
-            }
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(jobs)
-                .build()
-                .map_err(|e| AnalysisError::new_err(format!("thread pool: {e}")))?;
-            Ok(pool.install(|| points.par_iter().map(|&p| self.row(p)).collect()))
-        })
+        interrupt::sweep_rows(py, &points, jobs, |p| self.row(p))
     }
 
     /// Pickles as its inputs; the plan is rebuilt (and validated) where it is unpickled.
@@ -1943,6 +1935,7 @@ fn _modes_loop(py: Python<'_>, n: usize) -> PyResult<f64> {
 
 #[pymodule]
 fn _flexwing(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    interrupt::load_numpy(m.py())?;
     m.add_class::<Model>()?;
     m.add_class::<ModesResult>()?;
     m.add_class::<FrfResult>()?;

@@ -90,14 +90,18 @@ pub enum Error {
     /// silent inf/NaN.
     #[error("{stage}: {detail}")]
     Singular { stage: String, detail: String },
+    /// Stopped on request ([`crate::cancel`], Ctrl-C) before it finished: no result.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 impl Error {
     /// 2 for bad input (including matrices the input makes indefinite), 1 for a failed
-    /// analysis or I/O failure.
+    /// analysis or I/O failure, 130 (128 + SIGINT, as a shell reports Ctrl-C) when interrupted.
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Input(_) | Error::NotPositiveDefinite { .. } => 2,
+            Error::Interrupted => 130,
             _ => 1,
         }
     }

@@ -31,7 +31,8 @@
 //!   (flutter; modes, state space, frequency response and time simulation of the structure),
 //!   what the CLI, the report and the Python package run;
 //! - [`sweep`]: many analyses of one case with fields varied;
-//! - [`io`], [`plot`]: writers and figures; they consume result types only.
+//! - [`io`], [`plot`]: writers and figures; they consume result types only;
+//! - [`cancel`]: the stop request long loops check (Ctrl-C from Python).
 //!
 //! # Example
 //!
@@ -72,6 +73,7 @@
 pub mod aero;
 pub mod analysis;
 pub mod assembly;
+pub mod cancel;
 pub mod control;
 pub mod damping;
 pub mod element;

@@ -7,6 +7,9 @@
 //! points p with p mod N = I − 1, so shards are balanced and their results concatenate.
 //!
 //! VALUES: `V` (fixed), `A:B:N` (N values from A to B), `A:B:N:log` (geometric), `V1,V2,…`.
+//!
+//! [`run_points`] evaluates points in parallel and stops between points when the current
+//! [`crate::cancel`] token is set, keeping the points it finished.
 
 use crate::assembly::assemble;
 use crate::error::{Error, InputError};
@@ -326,6 +329,51 @@ pub fn result_cells(
     }
 }
 
+/// The points a [`run_points`] finished, each with its outcome, in the order given; all of them
+/// unless `interrupted`.
+#[derive(Debug)]
+pub struct Completed<T> {
+    pub done: Vec<(usize, Result<T, Error>)>,
+    pub interrupted: bool,
+}
+
+/// Evaluates `eval` at each of `points` on `jobs` threads (rayon; 1: this thread, in order).
+/// When this thread's current [`crate::cancel`] token is set, no further point is started; a
+/// point whose own evaluation was cut short (it returned [`Error::Interrupted`]) is not done.
+/// Every other outcome, a failure included, is kept whole.
+pub fn run_points<T: Send>(
+    points: &[usize],
+    jobs: usize,
+    eval: impl Fn(usize) -> Result<T, Error> + Sync,
+) -> Result<Completed<T>, Error> {
+    let token = crate::cancel::current().unwrap_or_default();
+    let one = |p: usize| -> Option<(usize, Result<T, Error>)> {
+        if token.is_cancelled() {
+            return None;
+        }
+        match token.scope(|| eval(p)) {
+            Err(Error::Interrupted) => None,
+            r => Some((p, r)),
+        }
+    };
+    let done: Vec<_> = if jobs <= 1 {
+        points.iter().map_while(|&p| one(p)).collect()
+    } else {
+        use rayon::prelude::*;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| Error::NoConvergence {
+                what: format!("thread pool: {e}"),
+            })?;
+        pool.install(|| points.par_iter().filter_map(|&p| one(p)).collect())
+    };
+    Ok(Completed {
+        interrupted: done.len() < points.len() && token.is_cancelled(),
+        done,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -343,6 +391,48 @@ mod tests {
         assert_eq!(bad, vec!["", "", "segment[0].EI: must be > 0; got -1"]);
         assert!(failed);
         assert_eq!(bad.len(), a.columns().len() + 1);
+    }
+
+    /// Without a stop request every point is done, in the order given, failures kept; once the
+    /// token is set no point starts and one cut short is dropped, the finished ones kept whole.
+    #[test]
+    fn run_points_keeps_the_finished_points() {
+        let eval = |p: usize| {
+            if p == 3 {
+                Err(Error::input("x", "bad point"))
+            } else {
+                Ok(p * 10)
+            }
+        };
+        for jobs in [1, 2] {
+            let all = run_points(&[0, 3, 5, 7], jobs, eval).unwrap();
+            assert!(!all.interrupted);
+            let got: Vec<usize> = all.done.iter().map(|(p, _)| *p).collect();
+            assert_eq!(got, vec![0, 3, 5, 7]);
+            assert!(all.done[1].1.is_err());
+            assert_eq!(*all.done[2].1.as_ref().unwrap(), 50);
+
+            let token = crate::cancel::Cancel::new();
+            let stopping = |p: usize| {
+                if p == 2 {
+                    crate::cancel::current().unwrap().cancel();
+                    crate::cancel::checkpoint()?;
+                }
+                Ok(p)
+            };
+            let points: Vec<usize> = (0..1000).collect();
+            let part = token.scope(|| run_points(&points, jobs, stopping)).unwrap();
+            assert!(part.interrupted);
+            assert!(part.done.len() < points.len());
+            assert!(
+                part.done
+                    .iter()
+                    .all(|(p, r)| *p != 2 && r.as_ref().ok() == Some(p))
+            );
+            if jobs == 1 {
+                assert_eq!(part.done.len(), 2);
+            }
+        }
     }
 
     /// One override per axis, at the point's values, in axis order.

@@ -296,4 +296,5 @@ def sweep(
     jobs: Optional[int] = None,
     batch_size: Optional[int] = None,
 ) -> Any:
-    """A pandas DataFrame with the columns and values of ``flexwing sweep``'s CSV."""
+    """A pandas DataFrame with the columns and values of ``flexwing sweep``'s CSV. Ctrl-C stops
+    it between points; the ``KeyboardInterrupt`` has the finished points as ``e.partial``."""

@@ -70,8 +70,11 @@ def sweep(
     client: a ``dask.distributed.Client``: the points run as Dask tasks on its workers, in
       batches of ``batch_size`` points [default: about 4 tasks per worker thread]; None: in
       this process on ``jobs`` threads [default: all cores].
+
+    Ctrl-C stops the sweep between points: the ``KeyboardInterrupt`` raised has the points that
+    finished, each whole, as ``e.partial`` (the DataFrame of those rows, in point order).
     """
-    import pandas as pd
+    import pandas as pd  # noqa: F401  (needed for the frame; fails before any work without it)
 
     text, file, sets = _case(case)
     axis_list = [_axis(p, v) for p, v in axes.items()]
@@ -79,26 +82,71 @@ def sweep(
         text, file, sets, axis_list, analysis, count=count, modes=modes,
         design=design, samples=samples, seed=seed,
     )
+    try:
+        rows = _run(plan, client, jobs, batch_size)
+    except BaseException as e:
+        # Ctrl-C keeps what was computed: the finished points, each whole, as ``e.partial``.
+        done = getattr(e, "_flexwing_rows", None)
+        if done is None:
+            raise
+        e.partial = _frame(plan, done)
+        message = (
+            f"flexwing.sweep: interrupted with {len(done)} of {len(plan)} points computed; "
+            "they are in this exception's .partial (a DataFrame)"
+        )
+        if hasattr(e, "add_note"):
+            e.add_note(message)
+        raise
+    return _frame(plan, rows)
+
+
+def _run(plan: SweepPlan, client: Any, jobs: Optional[int], batch_size: Optional[int]) -> list:
+    """The CSV rows of every point; on an interrupt the exception raised has the rows of the
+    points that finished as ``_flexwing_rows``."""
+    if client is not None and jobs is not None:
+        raise ValueError("jobs: applies without a Dask client only (hint: the cluster's workers set the parallelism)")
+    if client is not None and batch_size is not None and batch_size < 1:
+        raise ValueError(f"batch_size: must be >= 1, got {batch_size}")
     # Fail fast, as the CLI: point 0 first; an error there is the whole sweep's.
-    first = plan.check()
+    try:
+        first = plan.check()
+    except KeyboardInterrupt as e:
+        e._flexwing_rows = []
+        raise
     rest = list(range(1, len(plan)))
     if client is None:
-        rows = [first] + (plan.rows(rest, jobs=jobs) if rest else [])
-    else:
-        if jobs is not None:
-            raise ValueError("jobs: applies without a Dask client only (hint: the cluster's workers set the parallelism)")
-        threads = _worker_threads(client)
-        if batch_size is not None and batch_size < 1:
-            raise ValueError(f"batch_size: must be >= 1, got {batch_size}")
-        size = batch_size or max(1, math.ceil(len(rest) / (4 * threads)))
-        batches = [rest[i : i + size] for i in range(0, len(rest), size)]
-        rows = [first]
-        if batches:
-            remote = client.scatter(plan, broadcast=True)
-            futures = client.map(_run_batch, [remote] * len(batches), batches, pure=False)
+        try:
+            return [first] + (plan.rows(rest, jobs=jobs) if rest else [])
+        except BaseException as e:
+            if hasattr(e, "_flexwing_rows"):
+                e._flexwing_rows = [first] + e._flexwing_rows
+            raise
+    threads = _worker_threads(client)
+    size = batch_size or max(1, math.ceil(len(rest) / (4 * threads)))
+    batches = [rest[i : i + size] for i in range(0, len(rest), size)]
+    rows = [first]
+    if batches:
+        remote = client.scatter(plan, broadcast=True)
+        futures = client.map(_run_batch, [remote] * len(batches), batches, pure=False)
+        try:
             for part in client.gather(futures):
                 rows.extend(part)
-    rows.sort(key=lambda r: int(r[0]))
+        except KeyboardInterrupt as e:
+            # The batches that finished are kept; the others are cancelled on the cluster.
+            finished = [f for f in futures if f.status == "finished"]
+            client.cancel([f for f in futures if f.status != "finished"])
+            for f in finished:
+                rows.extend(f.result())
+            e._flexwing_rows = rows
+            raise
+    return rows
+
+
+def _frame(plan: SweepPlan, rows: list):
+    """The rows as the DataFrame pandas reads from the CLI's CSV, in point order."""
+    import pandas as pd
+
+    rows = sorted(rows, key=lambda r: int(r[0]))
     # Through the CSV text, so the frame has exactly the dtypes and values pandas reads from the
     # CLI's file (empty cells NaN, numbers parsed the same way).
     buf = io.StringIO()

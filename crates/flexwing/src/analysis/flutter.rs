@@ -710,16 +710,30 @@ impl FlutterAnalysis {
     }
 
     /// The flutter boundary over `conditions`, in parallel (rayon); `done` is called after each
-    /// condition (a progress bar).
+    /// condition (a progress bar). Stops between conditions when the current
+    /// [`crate::cancel`] token is set ([`Error::Interrupted`]).
     pub fn boundary(
         &self,
         conditions: &[Air],
         done: &(dyn Fn() + Sync),
     ) -> Result<FlutterBoundary, Error> {
         use rayon::prelude::*;
+        // Every condition keeps its branches (four arrays over the speeds, at least 200 points
+        // for the k method): refused up front when they cannot fit, not after hours of work.
+        let points = match self.options.method {
+            FlutterMethod::K => self.speeds_m_s.len().max(200),
+            _ => self.speeds_m_s.len(),
+        };
+        crate::limits::check_memory(
+            "conditions",
+            &format!("the flutter boundary of {} conditions", conditions.len()),
+            conditions.len() as f64 * (self.basis().len() * points * 32 + 1024) as f64,
+        )?;
+        let token = crate::cancel::current().unwrap_or_default();
         let conditions = conditions
             .par_iter()
             .map(|air| {
+                token.check()?;
                 let rho = air.density_kg_m3()?;
                 let alt = match air {
                     Air::Altitude(h) => Some(*h),

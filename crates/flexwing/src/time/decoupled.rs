@@ -188,7 +188,7 @@ impl InputColumns {
 /// Simulates `d` from the physical (or modal) state `x0` over inputs `u[input][k]` sampled every
 /// `dt`, exactly for piecewise-constant (ZOH) or piecewise-linear (FOH) inputs, in the decoupled
 /// coordinates: O(modes·(inputs + outputs)) a step, no dense discrete matrix. `step` is called
-/// after every step.
+/// after every step; [`Error::Interrupted`] when the current [`crate::cancel`] token is set.
 pub fn simulate_decoupled(
     d: &Decoupled,
     dt: f64,
@@ -249,6 +249,9 @@ pub fn simulate_decoupled(
     let mut y = vec![Vec::with_capacity(steps_n); p];
     let mut f = vec![0.0; nm];
     for k in 0..steps_n {
+        if k % crate::cancel::STEPS_PER_CHECK == 0 {
+            crate::cancel::checkpoint()?;
+        }
         for (r, yr) in y.iter_mut().enumerate() {
             let free: f64 = ct_rows[r].iter().zip(&z).map(|(a, b)| a * b).sum();
             let forced: f64 = (0..nu).map(|j| g2_ct_d[(r, j)] * u[j][k]).sum();

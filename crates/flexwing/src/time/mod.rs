@@ -159,7 +159,7 @@ pub fn simulate_observed(
             .collect(),
         None => x0.to_vec(),
     };
-    let y = run_discrete_with(&sd, u, &xi0, |_, _| step());
+    let y = run_discrete_with(&sd, u, &xi0, |_, _| step())?;
     check_finite_history(&y, &ss.outputs, "ZOH/FOH simulation")?;
     Ok(y)
 }
@@ -263,7 +263,8 @@ pub fn sample_checked(
 /// Runs a discrete system (from [`discretize`]) over sampled inputs `u[input][k]` from its
 /// state `x0` (for FOH that is ξ₀ = x₀ − Γ₂u₀; [`simulate`] takes care of it). Returns
 /// `y[output][k]`. Row-major kernels: (n² + n·m + p·n + p·m) multiply–adds a step.
-pub fn run_discrete(sd: &StateSpace, u: &[Vec<f64>], x0: &[f64]) -> Vec<Vec<f64>> {
+/// [`Error::Interrupted`] when the current [`crate::cancel`] token is set during the run.
+pub fn run_discrete(sd: &StateSpace, u: &[Vec<f64>], x0: &[f64]) -> Result<Vec<Vec<f64>>, Error> {
     run_discrete_with(sd, u, x0, |_, _| {})
 }
 
@@ -325,18 +326,19 @@ pub fn simulate_saturated(
                 }
             }
         }
-    });
+    })?;
     check_finite_history(&y, &ss.outputs, "saturated ZOH simulation")?;
     Ok(y)
 }
 
 /// [`run_discrete`] with a hook applied to the new state after every step (new, previous).
+/// Checks the current [`crate::cancel`] token every [`crate::cancel::STEPS_PER_CHECK`] steps.
 fn run_discrete_with(
     sd: &StateSpace,
     u: &[Vec<f64>],
     x0: &[f64],
     mut after_step: impl FnMut(&mut [f64], &[f64]),
-) -> Vec<Vec<f64>> {
+) -> Result<Vec<Vec<f64>>, Error> {
     let (n, m, p) = (sd.a.nrows(), sd.b.ncols(), sd.c.nrows());
     let steps = u.first().map_or(0, |v| v.len());
     let row_major = |a: &Mat<f64>| -> Vec<f64> {
@@ -355,6 +357,9 @@ fn run_discrete_with(
     let mut uk = vec![0.0; m];
     let mut y = vec![Vec::with_capacity(steps); p];
     for k in 0..steps {
+        if k % crate::cancel::STEPS_PER_CHECK == 0 {
+            crate::cancel::checkpoint()?;
+        }
         for (j, uj) in uk.iter_mut().enumerate() {
             *uj = u[j][k];
         }
@@ -369,7 +374,7 @@ fn run_discrete_with(
         after_step(&mut xn, &x);
         std::mem::swap(&mut x, &mut xn);
     }
-    y
+    Ok(y)
 }
 
 #[inline]

@@ -161,7 +161,8 @@ impl BandWoodbury {
     }
 }
 
-/// Newmark on the band M, K and the structured C: see the module doc.
+/// Newmark on the band M, K and the structured C: see the module doc. [`Error::Interrupted`]
+/// when the current [`crate::cancel`] token is set.
 pub fn run_with(
     setup: &NewmarkBandSetup<'_>,
     u: &[Vec<f64>],
@@ -203,6 +204,8 @@ pub fn run_with(
     let mut y = vec![Vec::with_capacity(steps); setup.outputs.len()];
     let mut energy = Vec::with_capacity(steps);
     for kk in 0..steps {
+        // A step costs band solves of the whole structure: checked every step.
+        crate::cancel::checkpoint()?;
         for (r, o) in setup.outputs.iter().enumerate() {
             y[r].push(
                 match o.quantity {
