@@ -627,6 +627,16 @@ fn print_text(
         analysis.b_ref_m(),
         speeds.len()
     )?;
+    if let Some(t) = result.dlm_table.as_ref().filter(|t| t.automatic) {
+        outln!(
+            "  doublet-lattice table: automatic, {} reduced frequencies k = 0..{:.4} (needed {:.4}), spline within {:.1e} of max|Q_hh| at every midpoint (aimed at {:.0e})",
+            t.size,
+            t.k_max,
+            t.k_needed.unwrap_or(t.k_max),
+            t.max_midpoint_error.unwrap_or(f64::NAN),
+            t.tolerance.unwrap_or(f64::NAN)
+        )?;
+    }
     if let Some(fit) = result.rfa.as_ref().filter(|f| f.roger_states.is_some()) {
         outln!(
             "  plant: Karpel minimum-state fit over k = 0..{} ({} reduced frequencies, lags {:?}): {} lag states (Roger: {}), max error {:.3e} of max |Q| (Roger: {:.3e}), {} iterations{}",

@@ -135,7 +135,11 @@ fn set_replaces_a_rigid_root_spring() {
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = std::fs::read_to_string(&csv).unwrap();
     // The provenance comment, the header, one row per point.
-    assert_eq!(rows.lines().filter(|l| !l.starts_with('#')).count(), 3, "{rows}");
+    assert_eq!(
+        rows.lines().filter(|l| !l.starts_with('#')).count(),
+        3,
+        "{rows}"
+    );
     let o = run(&["--set", "support.kind=1", "check", &case()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(

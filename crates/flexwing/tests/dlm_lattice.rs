@@ -221,3 +221,97 @@ fn wide_lattice_boxes_are_flagged_not_reported() {
     }
     assert!(seen_flag);
 }
+
+/// `text` without its `reduced_frequencies` line (the automatic table), or with `table`.
+fn with_table(text: &str, table: Option<&[f64]>) -> Model {
+    let mut t: String = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("reduced_frequencies"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    if let Some(ks) = table {
+        let list: Vec<String> = ks.iter().map(|k| format!("{k:?}")).collect();
+        t = t.replace(
+            "[aero.dlm]\n",
+            &format!("[aero.dlm]\nreduced_frequencies = [{}]\n", list.join(", ")),
+        );
+    }
+    Model::from_toml_str(&t, None).unwrap()
+}
+
+/// A dense explicit table: k = 0, then geometric steps of 2 % from 10⁻³ to `k_top` (cubic
+/// spline error ~ (h/k)⁴ ≈ 2·10⁻⁷ of the local scale).
+fn dense_table(k_top: f64) -> Vec<f64> {
+    let mut ks = vec![0.0];
+    let mut k = 1e-3;
+    while k < k_top {
+        ks.push(k);
+        k *= 1.02;
+    }
+    ks.push(k_top);
+    ks
+}
+
+/// A lattice case without `reduced_frequencies` tabulates what its sweep needs (k up to
+/// 1.5 ω_max b/U_min) and refines the table until the spline agrees with the kernel at every
+/// midpoint within `AUTO_TABLE_TOLERANCE`: its flutter point is a dense explicit table's within
+/// 1e-6 (relative), on the Goland wing (10 modes, k to 32; the example's hand-made 19-point
+/// table is 1.3e-4 off) and on a typical section on the lattice. The table's size, reach and
+/// midpoint agreement are in the result (`dlm_table`).
+#[test]
+fn automatic_table_flutter_agrees_with_a_dense_explicit_table() {
+    let goland = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/goland_wing_dlm.toml"),
+    )
+    .unwrap();
+    let section = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/typical_section.toml"),
+    )
+    .unwrap()
+    .replace("lift_slope =", "span = 3.0\nlift_slope =")
+    .replace("speed_min = 2.0", "speed_min = 5.0")
+    .replace("[aero]\n", "[aero]\ntheory = \"dlm\"\n")
+        + "\n[aero.dlm]\nchordwise_panels = 10\nspanwise_panels = 10\n";
+    for (name, text) in [("Goland", goland), ("section", section)] {
+        let auto = FlutterAnalysis::new(&with_table(&text, None), &FlutterOptions::default())
+            .unwrap()
+            .run()
+            .unwrap();
+        let t = auto
+            .dlm_table
+            .clone()
+            .expect("a lattice case reports its table");
+        assert!(t.automatic, "{name}: {t:?}");
+        let needed = t.k_needed.unwrap();
+        assert!(t.k_max >= needed, "{name}: {t:?}");
+        assert!(
+            t.max_midpoint_error.unwrap() <= t.tolerance.unwrap(),
+            "{name}: {t:?}"
+        );
+        let dense = FlutterAnalysis::new(
+            &with_table(&text, Some(&dense_table(needed))),
+            &FlutterOptions::default(),
+        )
+        .unwrap()
+        .run()
+        .unwrap();
+        assert!(!dense.dlm_table.as_ref().unwrap().automatic);
+        let (a, d) = (&auto.sweep.points[0], &dense.sweep.points[0]);
+        eprintln!(
+            "{name}: automatic table {} points to k = {:.3} (midpoints within {:.2e}): {:.6} m/s; dense explicit {} points: {:.6} m/s",
+            t.size,
+            t.k_max,
+            t.max_midpoint_error.unwrap(),
+            a.speed_m_s,
+            dense.dlm_table.as_ref().unwrap().size,
+            d.speed_m_s
+        );
+        assert_eq!(auto.sweep.status(), "flutter", "{name}");
+        assert!(
+            (a.speed_m_s / d.speed_m_s - 1.0).abs() <= 1e-6,
+            "{name}: automatic {} m/s, dense {} m/s",
+            a.speed_m_s,
+            d.speed_m_s
+        );
+    }
+}

@@ -253,8 +253,13 @@ impl Finding {
                 if *box_span_m > allowed {
                     too_big.push(format!("box span {box_span_m:.4} m"));
                 }
+                let verb = if too_big.len() > 1 {
+                    "exceed"
+                } else {
+                    "exceeds"
+                };
                 format!(
-                    "{who}: the instability at {speed_m_s:.3} m/s ({omega_rad_s:.3} rad/s, k = {k:.4}) is not resolved by the doublet lattice: its {} exceeds 0.08 of the wavelength 2πU(1 − M²)/ω = {wavelength_m:.4} m (MSC Nastran: box chord < 0.08 V/f; the kernel varies across the box span on the same scale); not reported as a flutter speed; aero.dlm.chordwise_panels = {chordwise_panels_needed}, spanwise_panels = {spanwise_panels_needed} would resolve it",
+                    "{who}: the instability at {speed_m_s:.3} m/s ({omega_rad_s:.3} rad/s, k = {k:.4}) is not resolved by the doublet lattice: its {} {verb} 0.08 of the wavelength 2πU(1 − M²)/ω = {wavelength_m:.4} m (MSC Nastran: box chord < 0.08 V/f; the kernel varies across the box span on the same scale); not reported as a flutter speed; aero.dlm.chordwise_panels = {chordwise_panels_needed}, spanwise_panels = {spanwise_panels_needed} would resolve it",
                     too_big.join(" and ")
                 )
             }

@@ -122,6 +122,9 @@ pub struct FlutterResult {
     /// The rational-function fit of the state-space plant, either method (JSON `rfa`: method,
     /// lag states, error, iterations, converged; absent for Jones' lags and the other methods).
     pub rfa: Option<super::plant::RfaSummary>,
+    /// The doublet lattice's k table: automatic or the case's, its size, reach and midpoint
+    /// accuracy (JSON `dlm_table`, absent for strip theory).
+    pub dlm_table: Option<crate::aero::dlm::TableReport>,
 }
 
 /// `method`, `density_kg_m3`, `flutter` (points), `divergence` ({`speed_m_s`} or null),
@@ -142,6 +145,9 @@ impl Serialize for FlutterResult {
         }
         if let Some(f) = &self.rfa {
             m.serialize_entry("rfa", f)?;
+        }
+        if let Some(t) = &self.dlm_table {
+            m.serialize_entry("dlm_table", t)?;
         }
         m.serialize_entry("status", self.sweep.status())?;
         m.serialize_entry("stable_everywhere", &self.sweep.stable_everywhere())?;
@@ -286,6 +292,8 @@ pub struct FlutterAnalysis {
     /// points at a k the lattice does not resolve are flagged
     /// ([`FlutterSweep::flag_unresolved_by_lattice`]).
     lattice: Option<crate::aero::flutter::LatticeBoxes>,
+    /// The doublet lattice's k table, for the result.
+    dlm_table: Option<crate::aero::dlm::TableReport>,
 }
 
 impl FlutterAnalysis {
@@ -356,16 +364,36 @@ impl FlutterAnalysis {
         // Modal damping from the structured C (band parts and low-rank modal terms), O(n) for
         // any mesh; the same Φᵀ C Φ as the dense C gives, to round-off.
         let modal_damping = damping_operator(&structure, &model.damping)?.modal(modes.shapes());
+        // The k the sweep reaches: the top frequency of the basis (modes and hinge-spring
+        // flaps) at the lowest speed, with the k method's margin 1.5.
+        let omega_top = modes
+            .omega_rad_s
+            .iter()
+            .copied()
+            .chain(
+                crate::aero::ase::flap_branch_starts(model)
+                    .iter()
+                    .map(|f| f.omega_rad_s),
+            )
+            .fold(0.0, f64::max);
+        let b_ref = model
+            .segments
+            .iter()
+            .find_map(|g| g.aero)
+            .map_or(1.0, |a| a.semichord_m());
+        let k_needed = 1.5 * omega_top * b_ref / speeds_m_s[0];
         let mut dlm = match theory {
-            AeroTheory::Dlm => Some(DlmOperator::new(
+            AeroTheory::Dlm => Some(DlmOperator::covering(
                 model,
                 &structure,
                 modes.shapes(),
                 &model.dlm,
                 flight.mach,
+                Some(k_needed),
             )?),
             AeroTheory::Strip => None,
         };
+        let dlm_table = dlm.as_ref().map(|d| d.table_report.clone());
         // The coupled basis takes the lattice over when it is built (it reads the flap rows and
         // columns of the same table).
         let flap_dofs = if carries_flap_dof {
@@ -494,7 +522,13 @@ impl FlutterAnalysis {
                 0.0
             },
             lattice,
+            dlm_table,
         })
+    }
+
+    /// The doublet lattice's k table ([`crate::aero::dlm::TableReport`]), for theory = "dlm".
+    pub fn dlm_table(&self) -> Option<&crate::aero::dlm::TableReport> {
+        self.dlm_table.as_ref()
     }
 
     /// The Mach number of the aerodynamics (0 for strip theory, which is incompressible).
@@ -706,6 +740,7 @@ impl FlutterAnalysis {
             divergence_basis,
             roger_fit: self.roger.as_ref().map(|r| r.1.clone()),
             rfa: self.rfa.clone(),
+            dlm_table: self.dlm_table.clone(),
         })
     }
 

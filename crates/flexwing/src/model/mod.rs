@@ -185,6 +185,9 @@ pub struct DlmSettings {
     pub root: RootBoundary,
     /// Ascending, the first 0.
     pub reduced_frequencies: Vec<f64>,
+    /// No `reduced_frequencies` in the case: the lattice tabulates what each analysis needs
+    /// (`aero::dlm::DlmOperator::covering`), from `reduced_frequencies` (the default list) on.
+    pub automatic_table: bool,
 }
 
 /// Default `aero.dlm.reduced_frequencies`.
@@ -205,6 +208,7 @@ impl Default for DlmSettings {
             spacing: Spacing::Uniform,
             root: RootBoundary::Wall,
             reduced_frequencies: DEFAULT_REDUCED_FREQUENCIES.to_vec(),
+            automatic_table: true,
         }
     }
 }
@@ -936,6 +940,7 @@ fn validate_theory(a: &AeroSpec) -> Result<(AeroTheory, DlmSettings), InputError
             .hint(hint));
         }
         s.reduced_frequencies = k.clone();
+        s.automatic_table = false;
     }
     Ok((theory, s))
 }

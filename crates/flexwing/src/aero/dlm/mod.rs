@@ -43,7 +43,7 @@ mod kernel;
 pub mod operator;
 pub mod spline;
 pub mod surface;
-pub use operator::{DlmOperator, DlmTable};
+pub use operator::{DlmOperator, DlmTable, TableReport};
 pub use spline::Spline;
 pub use surface::{BoxInfo, Surface};
 

@@ -52,7 +52,9 @@ use super::{Numerator, Symmetry, aic};
 use crate::aero::operator::AeroOperator;
 use crate::assembly::Structure;
 use crate::error::{Error, InputError};
-use crate::model::{DlmSettings, Model, RootBoundary};
+use crate::model::{
+    DEFAULT_REDUCED_FREQUENCIES, DlmSettings, MAX_REDUCED_FREQUENCY, Model, RootBoundary,
+};
 
 /// Q_hh tabulated over k with its natural-cubic-spline second derivatives.
 #[derive(Debug, Clone)]
@@ -139,9 +141,41 @@ impl DlmTable {
     }
 }
 
+/// Relative agreement (of max|Q_hh(k)| at the point) between the kernel and the spline at every
+/// midpoint of an automatic table. The midpoint test measures the table without the midpoint;
+/// the table with it is O(2⁻⁴) closer inside (cubic spline, O(h⁴)). Measured on the Goland
+/// lattice (8 × 30 boxes, 10 modes, k to 32): 1e-4, 1e-5, 1e-6, 1e-7 give 77, 129, 215, 349
+/// points and flutter speeds within 7e-8, 1.3e-7, 1e-8 of the 1e-7 table's — 1e-5 keeps the
+/// table's share of a flutter speed near 1e-7.
+pub const AUTO_TABLE_TOLERANCE: f64 = 1e-5;
+
+/// Most reduced frequencies of an automatic table (one kernel factorization each).
+pub const AUTO_TABLE_MAX_POINTS: usize = 400;
+
+/// How the table's reduced frequencies were chosen, and how well it interpolates.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TableReport {
+    /// `true`: tabulated to cover the analysis (no `aero.dlm.reduced_frequencies` in the case);
+    /// `false`: the case's list.
+    pub automatic: bool,
+    /// Reduced frequencies in the table.
+    pub size: usize,
+    /// Its last k (k = ω b_ref/U).
+    pub k_max: f64,
+    /// The k the analysis needs (ω_max b_ref/U_min with margin), when it said.
+    pub k_needed: Option<f64>,
+    /// The midpoint tolerance aimed at (automatic tables).
+    pub tolerance: Option<f64>,
+    /// The largest midpoint disagreement of the last refinement pass, relative to max|Q_hh| at
+    /// the midpoint (automatic tables).
+    pub max_midpoint_error: Option<f64>,
+}
+
 /// The doublet-lattice operator of a wing in a basis, at one Mach number.
 pub struct DlmOperator {
     pub table: DlmTable,
+    /// How the table was chosen ([`TableReport`]).
+    pub table_report: TableReport,
     pub surface: Surface,
     /// Q_hg(k) per unit dynamic pressure and unit w_g/U at the table's k ((r + flaps) × 1 each,
     /// rows as Q_hh's): the gust column (module documentation).
@@ -155,14 +189,31 @@ pub struct DlmOperator {
 }
 
 impl DlmOperator {
-    /// Builds the surface, the spline in the basis `t` (n × r) and the Q_hh table. b_ref is the
-    /// first aerodynamic segment's semichord, as strip theory's.
+    /// Builds the surface, the spline in the basis `t` (n × r) and the Q_hh table at the case's
+    /// reduced frequencies (the default list when it gives none). b_ref is the first
+    /// aerodynamic segment's semichord, as strip theory's.
     pub fn new(
         model: &Model,
         s: &Structure,
         t: MatRef<'_, f64>,
         settings: &DlmSettings,
         mach: f64,
+    ) -> Result<DlmOperator, Error> {
+        Self::covering(model, s, t, settings, mach, None)
+    }
+
+    /// [`DlmOperator::new`] for an analysis that needs reduced frequencies up to `k_needed`:
+    /// without `aero.dlm.reduced_frequencies` in the case, the table covers 0..=k_needed (at
+    /// least the default list's 0..=2) and is refined, interval by interval, until Q_hh at every
+    /// midpoint agrees with the spline within [`AUTO_TABLE_TOLERANCE`] of max|Q_hh| there
+    /// ([`TableReport`]); a case's own list is used as it is.
+    pub fn covering(
+        model: &Model,
+        s: &Structure,
+        t: MatRef<'_, f64>,
+        settings: &DlmSettings,
+        mach: f64,
+        k_needed: Option<f64>,
     ) -> Result<DlmOperator, Error> {
         use rayon::prelude::*;
         let surface = Surface::new(model, settings)?;
@@ -178,26 +229,45 @@ impl DlmOperator {
             RootBoundary::Free => Symmetry::Free,
         };
         let x_ref = surface.boxes[0].corners[0][0];
-        let tables = settings
-            .reduced_frequencies
-            .par_iter()
-            .map(|&k| {
-                let q = aic(
-                    &surface.boxes,
-                    mach,
-                    k / b_ref_m,
-                    symmetry,
-                    Numerator::Quartic,
-                )?;
-                Ok((
-                    generalize(&spline, &q, k / b_ref_m),
-                    gust_column(&spline, &surface, &q, k / b_ref_m, x_ref),
-                ))
-            })
-            .collect::<Result<Vec<_>, Error>>()?;
+        let at = |ks: &[f64]| -> Result<Vec<Samples>, Error> {
+            ks.par_iter()
+                .map(|&k| {
+                    let q = aic(
+                        &surface.boxes,
+                        mach,
+                        k / b_ref_m,
+                        symmetry,
+                        Numerator::Quartic,
+                    )?;
+                    Ok((
+                        generalize(&spline, &q, k / b_ref_m),
+                        gust_column(&spline, &surface, &q, k / b_ref_m, x_ref),
+                    ))
+                })
+                .collect()
+        };
+        let automatic = settings.automatic_table && k_needed.is_some();
+        let (ks, tables, max_midpoint_error) = if automatic {
+            let k_top = k_needed.unwrap_or(0.0).clamp(0.0, MAX_REDUCED_FREQUENCY);
+            let (ks, tables, err) = refine_table(seed_table(k_top), &at)?;
+            (ks, tables, Some(err))
+        } else {
+            let ks = settings.reduced_frequencies.clone();
+            let tables = at(&ks)?;
+            (ks, tables, None)
+        };
         let (qhh, gust): (Vec<_>, Vec<_>) = tables.into_iter().unzip();
+        let table_report = TableReport {
+            automatic,
+            size: ks.len(),
+            k_max: ks[ks.len() - 1],
+            k_needed,
+            tolerance: automatic.then_some(AUTO_TABLE_TOLERANCE),
+            max_midpoint_error,
+        };
         Ok(DlmOperator {
-            table: DlmTable::new(settings.reduced_frequencies.clone(), qhh),
+            table_report,
+            table: DlmTable::new(ks, qhh),
             surface,
             gust,
             gust_x_ref_m: x_ref,
@@ -245,6 +315,69 @@ impl DlmOperator {
         let qd = 0.5 * rho * u * u;
         Mat::from_fn(r, r, |i, j| q[(i, j)] * (-qd))
     }
+}
+
+/// Q_hh and Q_hg at one reduced frequency.
+type Samples = (Mat<c64>, Mat<c64>);
+
+/// The kernel's [`Samples`] at a list of reduced frequencies.
+type KernelAt<'a> = dyn Fn(&[f64]) -> Result<Vec<Samples>, Error> + 'a;
+
+/// The first grid of an automatic table reaching `k_top`: the default list (its steps follow
+/// the curvature of Theodorsen-like functions, fine below k = 0.1), then steps of ×1.5 up to
+/// k_top (the refinement adds what the curvature needs).
+fn seed_table(k_top: f64) -> Vec<f64> {
+    let mut ks = DEFAULT_REDUCED_FREQUENCIES.to_vec();
+    let mut k = ks[ks.len() - 1];
+    while k < k_top {
+        k = (1.5 * k).min(k_top);
+        ks.push(k);
+    }
+    ks
+}
+
+/// Refines the table `ks` (with its kernel values from `at`) until the spline of the table
+/// without each interval's midpoint agrees with the kernel there within
+/// [`AUTO_TABLE_TOLERANCE`] of max|Q_hh| at that k, adding every midpoint that does not; at most
+/// [`AUTO_TABLE_MAX_POINTS`] points. Returns the table and the largest disagreement of the last
+/// pass (over the intervals it tested).
+fn refine_table(
+    mut ks: Vec<f64>,
+    at: &KernelAt<'_>,
+) -> Result<(Vec<f64>, Vec<Samples>, f64), Error> {
+    let mut vals = at(&ks)?;
+    // Intervals to test: all at first, then the halves of those that failed.
+    let mut open: Vec<f64> = ks.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let mut worst = 0.0;
+    while !open.is_empty() && ks.len() + open.len() <= AUTO_TABLE_MAX_POINTS {
+        let table = DlmTable::new(ks.clone(), vals.iter().map(|v| v.0.clone()).collect());
+        let mids = at(&open)?;
+        worst = 0.0f64;
+        let mut next = Vec::new();
+        for (&k, v) in open.iter().zip(mids) {
+            let spline = table.clamped(k);
+            let scale = (0..v.0.nrows())
+                .flat_map(|i| (0..v.0.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| v.0[(i, j)].norm())
+                .fold(0.0, f64::max);
+            let diff = (0..v.0.nrows())
+                .flat_map(|i| (0..v.0.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| (v.0[(i, j)] - spline[(i, j)]).norm())
+                .fold(0.0, f64::max);
+            let err = if scale > 0.0 { diff / scale } else { diff };
+            worst = worst.max(err);
+            let i = ks.partition_point(|&x| x < k);
+            if err > AUTO_TABLE_TOLERANCE {
+                let (lo, hi) = (ks[i - 1], ks[i]);
+                next.push(0.5 * (lo + k));
+                next.push(0.5 * (k + hi));
+            }
+            ks.insert(i, k);
+            vals.insert(i, v);
+        }
+        open = next;
+    }
+    Ok((ks, vals, worst))
 }
 
 /// Q_hh = Zₗᵀ diag(A) Q w for one kernel matrix Q at k_m = ω/U (1/m), the kernel's normalwash
