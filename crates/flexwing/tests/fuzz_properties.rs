@@ -156,13 +156,20 @@ fn check_case(rng: &mut Rng) -> Result<(), String> {
             "/../../examples/goland_wing.toml"
         ))),
         &sets,
-    )
-    .map_err(|e| format!("the generated case is refused: {e}"))?;
+    );
+    // A generated wing the model refuses (e.g. a polar inertia below m·cg_offset²) is no case.
+    let Ok(model) = model else {
+        return Ok(());
+    };
     // 1. Uncoupled controller dynamics.
     let (plain, slope) = onset(&model, &zero_gain_controller(&[(-1.0, 0.0)], 0.0))?;
     for _ in 0..3 {
         let k = random_controller(rng);
-        let (u, _) = onset(&model, &k)?;
+        // A sample time the plant's e^(A·dt) cannot be formed at is refused with its reason.
+        let (u, _) = match onset(&model, &k) {
+            Err(e) if k.dt > 0.0 && e.contains("sample time") => continue,
+            other => other?,
+        };
         // The sampled loop's rate is resolved to 64ε/dt: the onset moves by that over the
         // rate's slope (a quarter of the secant's, for the curvature within the step).
         let floor = if k.dt > 0.0 {

@@ -320,3 +320,64 @@ fn statespace_on_a_coarse_grid_agrees_with_pk_on_a_fine_one() {
     let u_ss = ss.sweep.points[0].speed_m_s;
     assert!((u_ss / u_pk - 1.0).abs() < 0.01, "{u_ss} vs p-k {u_pk}");
 }
+
+/// A mild hump mode (ζ ≈ −1e-4 between 188 and 217 m/s, found by the property fuzzer) lies
+/// wholly between two speeds of a 4-point grid (144 and 222 m/s): the sweep follows its
+/// branches on steps of at most 2 % of the speed, so it reports the fine grid's flutter point
+/// and restabilisation instead of "no flutter".
+#[test]
+fn a_damping_hump_between_coarse_grid_points_is_found() {
+    use flexwing::model::overrides::{Override, load_with};
+    let sets: Vec<Override> = [
+        ("segment.1.EI", 14106761.662503699),
+        ("segment.1.GJ", 353722.2298582836),
+        ("segment.1.m", 44.16404467849582),
+        ("segment.1.j", 10.7383709155),
+        ("segment.1.cg_offset", 0.04740262359921992),
+        ("segment.1.elastic_axis", 0.3740820920888295),
+        ("segment.1.elements", 19.0),
+        ("actuator.omega", 62.289688150971116),
+        ("aero.density", 0.42081765686664957),
+        ("flap.1.hinge", 0.7745951096326569),
+    ]
+    .iter()
+    .map(|(p, v)| Override {
+        path: p.to_string(),
+        value: *v,
+    })
+    .collect();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/goland_wing.toml"
+    );
+    let model = load_with(Some(std::path::Path::new(path)), &sets).unwrap();
+    let run = |speeds: Vec<f64>| {
+        flutter(
+            &model,
+            &FlutterOptions {
+                method: FlutterMethod::Statespace,
+                speeds_m_s: Some(speeds),
+                ..FlutterOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let fine = run((0..=125).map(|i| 50.0 + 2.0 * i as f64).collect());
+    let coarse = run((0..4)
+        .map(|i| 66.45260200138169 + 77.84913 * i as f64)
+        .collect());
+    assert_eq!(
+        coarse.sweep.status(),
+        "flutter",
+        "{:?}",
+        coarse.sweep.findings
+    );
+    let (uf, uc) = (
+        fine.sweep.points[0].speed_m_s,
+        coarse.sweep.points[0].speed_m_s,
+    );
+    assert!((uf - 187.614).abs() < 1e-2, "{uf}");
+    assert!((uc - uf).abs() < 2e-3, "coarse {uc} vs fine {uf}");
+    // The branch tables stay on the grid the user gave.
+    assert_eq!(coarse.sweep.branches[0].speed_m_s.len(), 4);
+}

@@ -115,11 +115,54 @@ pub fn pole_sweep(
     tol_m_s: f64,
 ) -> Result<PoleSweep, Error> {
     use rayon::prelude::*;
-    let all: Vec<Vec<faer::c64>> = speeds
+    // The branches are followed on the grid refined to steps of at most MAX_SPEED_STEP of the
+    // speed: a damping hump that dips below zero between two speeds of a coarse grid (a mild
+    // hump mode, ζ ~ −1e-4 over 15 % of the speed) is then seen; the tables are the user's.
+    let fine = refined_speeds(speeds, MAX_SPEED_STEP);
+    let all: Vec<Vec<faer::c64>> = fine
         .par_iter()
         .map(|&u| poles_at(u, rho))
         .collect::<Result<_, _>>()?;
-    pole_sweep_of(all, poles_at, modes, extra, b_ref, rho, speeds, tol_m_s)
+    let mut s = pole_sweep_of(all, poles_at, modes, extra, b_ref, rho, &fine, tol_m_s)?;
+    if fine.len() != speeds.len() {
+        let keep: Vec<usize> = (0..fine.len())
+            .filter(|&i| speeds.contains(&fine[i]))
+            .collect();
+        let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        for b in &mut s.branches {
+            b.speed_m_s = pick(&b.speed_m_s);
+            b.omega_rad_s = pick(&b.omega_rad_s);
+            b.damping = pick(&b.damping);
+            b.k = pick(&b.k);
+        }
+        s.poles = keep.iter().map(|&i| s.poles[i].clone()).collect();
+        s.speeds_m_s = speeds.to_vec();
+    }
+    Ok(s)
+}
+
+/// Largest step between the speeds at which the state-space sweep follows its branches,
+/// relative to the speed (the default grid, 2 m/s from 50 m/s, steps 4 % to 0.7 %).
+pub const MAX_SPEED_STEP: f64 = 0.02;
+
+/// `speeds` (ascending) with points inserted, evenly in each interval, until no step exceeds
+/// `max_step` of the speed at its start; every given speed is kept exactly.
+pub fn refined_speeds(speeds: &[f64], max_step: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(speeds.len());
+    for w in speeds.windows(2) {
+        out.push(w[0]);
+        let n = ((w[1] - w[0]) / (max_step * w[0].max(f64::MIN_POSITIVE))).ceil();
+        let n = if n.is_finite() {
+            (n as usize).clamp(1, 10_000)
+        } else {
+            1
+        };
+        for j in 1..n {
+            out.push(w[0] + (w[1] - w[0]) * j as f64 / n as f64);
+        }
+    }
+    out.extend(speeds.last());
+    out
 }
 
 /// [`pole_sweep`] with the poles at the sweep's speeds already computed (`all[i]`: every pole
