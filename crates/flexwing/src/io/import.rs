@@ -751,7 +751,8 @@ mod tests {
         .unwrap();
         let e = read_state_space(&p).unwrap_err();
         assert!(
-            matches!(&e, Error::Input(ie) if ie.field == "OutputName"),
+            matches!(&e, Error::Input(ie) if ie.field == "controller.outputs"
+                && ie.message.contains("OutputName")),
             "{e}"
         );
         std::fs::write(
