@@ -629,7 +629,7 @@ fn print_text(
     )?;
     if let Some(t) = result.dlm_table.as_ref().filter(|t| t.automatic) {
         outln!(
-            "  doublet-lattice table: automatic, {} reduced frequencies k = 0..{:.4} (needed {:.4}), spline within {:.1e} of max|Q_hh| at every midpoint (aimed at {:.0e})",
+            "  doublet-lattice table: automatic, {} reduced frequencies k = 0..{:.4} (needed {:.4}), spline within {:.1e} of the kernel at every midpoint (each entry on its row's and column's scale; aimed at {:.0e})",
             t.size,
             t.k_max,
             t.k_needed.unwrap_or(t.k_max),

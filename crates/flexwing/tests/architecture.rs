@@ -7,11 +7,13 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-/// Bottom to top. `error`, `limits` and `grid` are shared by every layer.
+/// Bottom to top. `error`, `limits`, `grid` and `cancel` (the stop token long loops check) are
+/// shared by every layer.
 const LAYERS: &[&str] = &[
     "error",
     "limits",
     "grid",
+    "cancel",
     "model",
     "element",
     "assembly",

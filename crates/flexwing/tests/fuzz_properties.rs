@@ -16,33 +16,14 @@
 //! `FLEXWING_PROPFUZZ_SEED` (default 1) the seed; each failure names its seed, case and
 //! overrides, so `--set` reproduces it at the command line.
 
-use faer::Mat;
-use flexwing::analysis::closed_loop::{ClosedLoopOptions, closed_loop_flutter};
-use flexwing::analysis::flutter::{FlutterMethod, FlutterOptions, flutter};
-use flexwing::model::Model;
-use flexwing::model::overrides::{Override, load_with};
-use flexwing::statespace::StateSpace;
+#[path = "common/stability.rs"]
+mod stability;
 
-/// SplitMix64.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn log(&mut self, lo: f64, hi: f64) -> f64 {
-        10f64.powf(lo + (hi - lo) * self.unit())
-    }
-}
+use flexwing::analysis::flutter::{FlutterMethod, FlutterOptions, flutter};
+use flexwing::model::overrides::{Override, load_with};
+use stability::{
+    Rng, onset, onset_tolerance_m_s, random_zero_gain_controller, zero_gain_controller,
+};
 
 /// A generated wing: Goland's values scaled by factors within a range that keeps it a wing
 /// (positive definite, an aerodynamic segment), as `--set` overrides.
@@ -69,86 +50,9 @@ fn wing(rng: &mut Rng) -> Vec<Override> {
         .collect()
 }
 
-fn zero_gain_controller(blocks: &[(f64, f64)], dt: f64) -> StateSpace {
-    let n: usize = blocks.iter().map(|b| if b.1 == 0.0 { 1 } else { 2 }).sum();
-    let mut a = Mat::zeros(n, n);
-    let mut i = 0;
-    for &(re, im) in blocks {
-        a[(i, i)] = re;
-        if im != 0.0 {
-            a[(i + 1, i + 1)] = re;
-            a[(i, i + 1)] = im;
-            a[(i + 1, i)] = -im;
-            i += 1;
-        }
-        i += 1;
-    }
-    let inputs = vec!["tip.phi".to_string(), "root.bending_moment".to_string()];
-    let outputs = vec!["flap1.command".to_string()];
-    StateSpace {
-        a,
-        b: Mat::zeros(n, 2),
-        c: Mat::zeros(1, n),
-        d: Mat::zeros(1, 2),
-        dt,
-        states: (1..=n).map(|k| format!("x{k}")).collect(),
-        inputs,
-        outputs,
-    }
-}
-
-fn random_controller(rng: &mut Rng) -> StateSpace {
-    let dt = if rng.below(2) == 0 {
-        0.0
-    } else {
-        rng.log(-12.0, 1.0)
-    };
-    let blocks: Vec<(f64, f64)> = (0..1 + rng.below(4))
-        .map(|_| {
-            let l = match rng.below(4) {
-                0 => (0.0, 0.0),
-                1 => (-rng.log(-3.0, 12.0), 0.0),
-                2 => (-rng.log(-3.0, 6.0), rng.log(-3.0, 6.0)),
-                _ => (-rng.log(-1.0, 12.0), 0.0),
-            };
-            if dt == 0.0 {
-                return l;
-            }
-            match rng.below(3) {
-                0 => (0.0, 0.0),
-                1 => (0.999 * (2.0 * rng.unit() - 1.0), 0.0),
-                _ => {
-                    let r = (l.0 * dt).exp();
-                    (r * (l.1 * dt).cos(), r * (l.1 * dt).sin())
-                }
-            }
-        })
-        .collect();
-    zero_gain_controller(&blocks, dt)
-}
-
-/// The loop's first onset (−∞: unstable at the lowest speed) and the growth rate's slope
-/// (1/s per m/s) across the sweep step that brackets it.
-fn onset(model: &Model, k: &StateSpace) -> Result<(Option<f64>, f64), String> {
-    let r =
-        closed_loop_flutter(model, k, &ClosedLoopOptions::default()).map_err(|e| e.to_string())?;
-    let u = r
-        .crossings
-        .iter()
-        .find(|c| c.direction == "onset")
-        .map(|c| c.speed_m_s)
-        .or((r.status == "unstable_at_lowest").then_some(f64::NEG_INFINITY));
-    let slope = u
-        .and_then(|u| r.speeds_m_s.windows(2).position(|w| w[0] <= u && u <= w[1]))
-        .map_or(f64::INFINITY, |i| {
-            let g = &r.growth_rate_1_s;
-            (g[i + 1] - g[i]) / (r.speeds_m_s[i + 1] - r.speeds_m_s[i])
-        });
-    Ok((u, slope))
-}
-
-/// Runs the oracles on one generated case; `Err` describes a violation.
-fn check_case(rng: &mut Rng) -> Result<(), String> {
+/// Runs the oracles on one generated case: `Ok(true)` checked, `Ok(false)` a wing the model
+/// refuses (no case); `Err` describes a violation.
+fn check_case(rng: &mut Rng) -> Result<bool, String> {
     let sets = wing(rng);
     let model = load_with(
         Some(std::path::Path::new(concat!(
@@ -159,28 +63,21 @@ fn check_case(rng: &mut Rng) -> Result<(), String> {
     );
     // A generated wing the model refuses (e.g. a polar inertia below m·cg_offset²) is no case.
     let Ok(model) = model else {
-        return Ok(());
+        return Ok(false);
     };
     // 1. Uncoupled controller dynamics.
     let (plain, slope) = onset(&model, &zero_gain_controller(&[(-1.0, 0.0)], 0.0))?;
     for _ in 0..3 {
-        let k = random_controller(rng);
+        let k = random_zero_gain_controller(rng);
         // A sample time the plant's e^(A·dt) cannot be formed at is refused with its reason.
         let (u, _) = match onset(&model, &k) {
             Err(e) if k.dt > 0.0 && e.contains("sample time") => continue,
             other => other?,
         };
-        // The sampled loop's rate is resolved to 64ε/dt: the onset moves by that over the
-        // rate's slope (a quarter of the secant's, for the curvature within the step).
-        let floor = if k.dt > 0.0 {
-            64.0 * f64::EPSILON / k.dt / (0.25 * slope.abs())
-        } else {
-            0.0
-        };
         let same = match (plain, u) {
             (None, None) => true,
             (Some(a), Some(b)) if a.is_infinite() || b.is_infinite() => a == b,
-            (Some(a), Some(b)) => (a - b).abs() <= 2e-3 + floor,
+            (Some(a), Some(b)) => (a - b).abs() <= onset_tolerance_m_s(k.dt, slope),
             _ => false,
         };
         if !same {
@@ -230,7 +127,7 @@ fn check_case(rng: &mut Rng) -> Result<(), String> {
             }
         }
     }
-    Ok(())
+    Ok(true)
 }
 
 #[test]
@@ -244,7 +141,7 @@ fn stability_boundaries_hold_their_metamorphic_relations() {
         .and_then(|s| s.parse::<f64>().ok());
     let start = std::time::Instant::now();
     let mut failures = Vec::new();
-    let mut case = 0u64;
+    let (mut case, mut checked) = (0u64, 0u64);
     loop {
         let done = match budget {
             Some(b) => start.elapsed().as_secs_f64() >= b,
@@ -255,20 +152,29 @@ fn stability_boundaries_hold_their_metamorphic_relations() {
         }
         let mut rng = Rng(seed.wrapping_mul(1_000_003).wrapping_add(case));
         let sets = wing(&mut Rng(rng.0));
-        if let Err(e) = check_case(&mut rng) {
-            let set: Vec<String> = sets
-                .iter()
-                .map(|o| format!("--set {}={}", o.path, o.value))
-                .collect();
-            eprintln!("FINDING seed {seed} case {case}: {e}\n  {}", set.join(" "));
-            failures.push(case);
+        match check_case(&mut rng) {
+            Ok(true) => checked += 1,
+            Ok(false) => {}
+            Err(e) => {
+                let set: Vec<String> = sets
+                    .iter()
+                    .map(|o| format!("--set {}={}", o.path, o.value))
+                    .collect();
+                eprintln!("FINDING seed {seed} case {case}: {e}\n  {}", set.join(" "));
+                failures.push(case);
+            }
         }
         case += 1;
     }
     eprintln!(
-        "property fuzz: seed {seed}, {case} cases in {:.1} s, {} finding(s)",
+        "property fuzz: seed {seed}, {case} cases ({checked} wings the model takes) in {:.1} s, {} finding(s)",
         start.elapsed().as_secs_f64(),
         failures.len()
+    );
+    // A generator whose wings the model refuses checks nothing: most must be wings.
+    assert!(
+        2 * checked >= case,
+        "only {checked} of {case} generated wings were checked"
     );
     assert!(
         failures.is_empty(),

@@ -16,14 +16,18 @@
 //! the boundary is then the open loop's to the bisection tolerance (10⁻³ m/s) — 2·10⁻³ m/s
 //! allows for the midpoint of two brackets. A sampled loop's rate σ = ln|z|/dt carries an error
 //! of ~64ε/dt (the floor of `analysis::stability`), which at dt = 10⁻¹² s is 1.4·10⁻² 1/s and
-//! moves the crossing by that over dσ/dU ≈ 0.5 1/s per m/s: 0.03 m/s; the tolerance is
-//! 2·10⁻³ m/s + 64ε/(dt · 0.25 1/s per m/s).
+//! moves the crossing by that over the growth rate's slope dσ/dU, measured on the plain loop
+//! (`common/stability.rs`, `onset_tolerance_m_s`).
+
+#[path = "common/stability.rs"]
+mod stability;
 
 use faer::Mat;
 use flexwing::analysis::closed_loop::{ClosedLoopOptions, closed_loop_flutter};
 use flexwing::analysis::flutter::{FlutterMethod, FlutterOptions, flutter};
 use flexwing::model::Model;
 use flexwing::statespace::StateSpace;
+use stability::{Rng, onset, onset_tolerance_m_s, zero_gain_controller};
 
 fn goland() -> Model {
     Model::load(std::path::Path::new(concat!(
@@ -31,28 +35,6 @@ fn goland() -> Model {
         "/../../examples/goland_wing.toml"
     )))
     .unwrap()
-}
-
-/// SplitMix64: the same seed gives the same cases everywhere.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    /// 10^U(lo, hi).
-    fn log(&mut self, lo: f64, hi: f64) -> f64 {
-        10f64.powf(lo + (hi - lo) * self.unit())
-    }
 }
 
 /// The open-loop state-space flutter speed of the Goland wing on a fine grid.
@@ -70,51 +52,16 @@ fn open_loop_flutter_m_s(model: &Model) -> f64 {
     r.sweep.points[0].speed_m_s
 }
 
-/// A controller of `poles` (a block-diagonal A: real poles, or 2×2 blocks for complex pairs)
-/// whose B, C and D are zero: its loop is the open loop.
-fn zero_gain_controller(blocks: &[(f64, f64)], dt: f64) -> StateSpace {
-    let n: usize = blocks.iter().map(|b| if b.1 == 0.0 { 1 } else { 2 }).sum();
-    let mut a = Mat::zeros(n, n);
-    let mut i = 0;
-    for &(re, im) in blocks {
-        if im == 0.0 {
-            a[(i, i)] = re;
-            i += 1;
-        } else {
-            a[(i, i)] = re;
-            a[(i + 1, i + 1)] = re;
-            a[(i, i + 1)] = im;
-            a[(i + 1, i)] = -im;
-            i += 2;
-        }
-    }
-    let inputs = vec!["tip.phi".to_string(), "root.bending_moment".to_string()];
-    let outputs = vec!["flap1.command".to_string()];
-    StateSpace {
-        a,
-        b: Mat::zeros(n, inputs.len()),
-        c: Mat::zeros(outputs.len(), n),
-        d: Mat::zeros(outputs.len(), inputs.len()),
-        dt,
-        states: (1..=n).map(|k| format!("x{k}")).collect(),
-        inputs,
-        outputs,
-    }
+/// The closed-loop onset of `model` with `k` on the case's speeds (50–300 m/s).
+fn closed_loop_onset(model: &Model, k: &StateSpace) -> Option<f64> {
+    onset(model, k).unwrap().0
 }
 
-/// The closed-loop flutter onset of `model` with `k` on the case's speeds (50–300 m/s).
-fn closed_loop_onset(model: &Model, k: &StateSpace) -> (Option<f64>, &'static str) {
-    let r = closed_loop_flutter(model, k, &ClosedLoopOptions::default()).unwrap();
-    (r.flutter_speed_m_s, r.status)
-}
-
-fn tolerance_m_s(dt: f64) -> f64 {
-    let floor = if dt > 0.0 {
-        64.0 * f64::EPSILON / dt / 0.25
-    } else {
-        0.0
-    };
-    2e-3 + floor
+/// The plain loop's growth-rate slope at its onset (a one-state continuous zero controller).
+fn plain_slope(model: &Model) -> f64 {
+    onset(model, &zero_gain_controller(&[(-1.0, 0.0)], 0.0))
+        .unwrap()
+        .1
 }
 
 /// The cases the hostile run found, each once a wrong "stable" or a moved boundary.
@@ -132,11 +79,12 @@ fn zero_gain_controllers_that_once_moved_the_boundary_give_the_open_loop() {
         (&[(0.0, 0.0)], 1e-10), //
         (&[(-1.0, 0.0)], 0.0),  // an ordinary stable pole
     ];
+    let slope = plain_slope(&model);
     for (blocks, dt) in cases {
-        let (u, status) = closed_loop_onset(&model, &zero_gain_controller(blocks, dt));
-        let u = u.unwrap_or_else(|| panic!("{blocks:?} dt {dt}: no onset, status {status}"));
+        let u = closed_loop_onset(&model, &zero_gain_controller(blocks, dt))
+            .unwrap_or_else(|| panic!("{blocks:?} dt {dt}: no onset"));
         assert!(
-            (u - open).abs() <= tolerance_m_s(dt),
+            (u - open).abs() <= onset_tolerance_m_s(dt, slope),
             "{blocks:?} dt {dt}: closed loop {u} m/s, open loop {open} m/s"
         );
     }
@@ -149,41 +97,17 @@ fn zero_gain_controllers_that_once_moved_the_boundary_give_the_open_loop() {
 fn any_zero_gain_controller_gives_the_open_loop_boundary() {
     let model = goland();
     let open = open_loop_flutter_m_s(&model);
+    let slope = plain_slope(&model);
     let mut rng = Rng(25);
     for case in 0..24 {
-        let dt = if rng.below(2) == 0 {
-            0.0
-        } else {
-            rng.log(-12.0, 1.0)
-        };
-        // Continuous poles λ; a sampled controller has their z = e^{λ dt} (a fast one
-        // underflows to a delay, z = 0), or a delay, or a real z inside the unit circle.
-        let blocks: Vec<(f64, f64)> = (0..1 + rng.below(4))
-            .map(|_| {
-                let l = match rng.below(4) {
-                    0 => (0.0, 0.0),
-                    1 => (-rng.log(-3.0, 12.0), 0.0),
-                    2 => (-rng.log(-3.0, 6.0), rng.log(-3.0, 6.0)),
-                    _ => (-rng.log(-1.0, 12.0), 0.0),
-                };
-                if dt == 0.0 {
-                    return l;
-                }
-                match rng.below(3) {
-                    0 => (0.0, 0.0),
-                    1 => (0.999 * (2.0 * rng.unit() - 1.0), 0.0),
-                    _ => {
-                        let r = (l.0 * dt).exp();
-                        (r * (l.1 * dt).cos(), r * (l.1 * dt).sin())
-                    }
-                }
-            })
-            .collect();
-        let (u, status) = closed_loop_onset(&model, &zero_gain_controller(&blocks, dt));
-        let u = u.unwrap_or_else(|| panic!("case {case} {blocks:?} dt {dt}: status {status}"));
+        let k = stability::random_zero_gain_controller(&mut rng);
+        let u = closed_loop_onset(&model, &k)
+            .unwrap_or_else(|| panic!("case {case} dt {} A {:?}: no onset", k.dt, k.a));
         assert!(
-            (u - open).abs() <= tolerance_m_s(dt),
-            "case {case} {blocks:?} dt {dt}: closed loop {u} m/s, open loop {open} m/s"
+            (u - open).abs() <= onset_tolerance_m_s(k.dt, slope),
+            "case {case} dt {} A {:?}: closed loop {u} m/s, open loop {open} m/s",
+            k.dt,
+            k.a
         );
     }
 }
@@ -284,7 +208,7 @@ fn an_uncoupled_controller_pole_changes_nothing() {
                 .collect();
             let u = onset(&with_uncoupled(&k, &poles)).expect("the same boundary");
             assert!(
-                (u - base).abs() <= tolerance_m_s(dt),
+                (u - base).abs() <= onset_tolerance_m_s(dt, plain_slope(&model)),
                 "dt {dt}, extra poles {poles:?}: {u} m/s against {base} m/s"
             );
         }

@@ -296,6 +296,8 @@ pub struct LatticeBoxes {
     /// The largest box span (m) and the case's spanwise_panels.
     pub span_m: f64,
     pub spanwise_panels: usize,
+    /// The smallest and largest box aspect ratio (span/chord of each box).
+    pub aspect_ratios: (f64, f64),
 }
 
 /// Box aspect ratio (span/chord) above which the lattice warns: MSC Nastran's doublet-lattice
@@ -311,22 +313,22 @@ impl LatticeBoxes {
         lattice_k_limit(self.chord_m.max(self.span_m), b_ref_m, mach)
     }
 
-    /// The largest box span over the largest box chord.
-    pub fn aspect_ratio(&self) -> f64 {
-        self.span_m / self.chord_m
-    }
-
-    /// The warning for boxes far from square, if any.
+    /// The warning for boxes far from square, if any: the box aspect ratios (each box's span
+    /// over its chord) outside 1/3..3.
     pub fn aspect_warning(&self) -> Option<String> {
-        let ar = self.aspect_ratio();
-        (!(1.0 / LATTICE_MAX_ASPECT_RATIO..=LATTICE_MAX_ASPECT_RATIO).contains(&ar)).then(|| {
-            format!(
-                "doublet-lattice boxes of aspect ratio {ar:.3} (span {:.4} m, chord {:.4} m): MSC Nastran's guidelines keep box aspect ratios between 1/3 and 3; aero.dlm.spanwise_panels = {} would bring it to 1",
-                self.span_m,
-                self.chord_m,
-                ((self.spanwise_panels as f64) * ar).ceil().max(1.0) as usize
-            )
-        })
+        let (lo, hi) = self.aspect_ratios;
+        let ok = 1.0 / LATTICE_MAX_ASPECT_RATIO..=LATTICE_MAX_ASPECT_RATIO;
+        let worst = if !ok.contains(&hi) {
+            hi
+        } else if !ok.contains(&lo) {
+            lo
+        } else {
+            return None;
+        };
+        Some(format!(
+            "doublet-lattice boxes of aspect ratio {lo:.3} to {hi:.3} (span/chord of each box): MSC Nastran's guidelines keep box aspect ratios between 1/3 and 3; about aero.dlm.spanwise_panels = {} would bring the worst ({worst:.3}) to 1",
+            ((self.spanwise_panels as f64) * worst).ceil().max(1.0) as usize
+        ))
     }
 }
 

@@ -354,7 +354,6 @@ pub(super) fn structural_channels(
     )
 }
 
-/// Refuses a channel naming an equation or a flap column the plant does not have.
 /// The plant's modes, its modal damping and the fit must be of one basis: a fit made on other
 /// modes (or damping of another size) is an input error naming `modes`, not a numerical
 /// failure.
@@ -381,6 +380,7 @@ pub(super) fn check_fit_shapes(
     .into())
 }
 
+/// Refuses a channel naming an equation or a flap column the plant does not have.
 pub(super) fn check_channels(
     inputs: &[(RogerInput, String)],
     outputs: &[RogerOutput],

@@ -622,9 +622,10 @@ pub fn closed_loop_flutter(
         .par_iter()
         .map(|&u| at(u))
         .collect::<Result<_, _>>()?;
-    // Rates on each pole's own scale, slow poles on the wing's lowest mode's.
+    // Rates on each pole's own scale, slow poles on the wing's lowest elastic mode's (a soft
+    // root spring's rigid-like mode is no scale: its ω is as small as the spring is soft).
     let scale = RateScale {
-        omega_ref_rad_s: plants.modes.omega_rad_s.first().copied().unwrap_or(0.0),
+        omega_ref_rad_s: plants.modes.reference_omega_rad_s(),
         dt: controller.dt,
     };
     let rates: Vec<(f64, c64)> = poles.iter().map(|p| scale.growth(p)).collect();

@@ -382,6 +382,9 @@ impl FlutterAnalysis {
             .find_map(|g| g.aero)
             .map_or(1.0, |a| a.semichord_m());
         let k_needed = 1.5 * omega_top * b_ref / speeds_m_s[0];
+        // p-k and k evaluate the table at every k their roots reach; the state-space plant fits
+        // it up to its k_max only (the default list), so it needs no covering table.
+        let k_needed = (options.method != FlutterMethod::Statespace).then_some(k_needed);
         let mut dlm = match theory {
             AeroTheory::Dlm => Some(DlmOperator::covering(
                 model,
@@ -389,11 +392,12 @@ impl FlutterAnalysis {
                 modes.shapes(),
                 &model.dlm,
                 flight.mach,
-                Some(k_needed),
+                k_needed,
             )?),
             AeroTheory::Strip => None,
         };
         let dlm_table = dlm.as_ref().map(|d| d.table_report.clone());
+        warnings.extend(dlm.iter().flat_map(|d| d.warnings()));
         // The coupled basis takes the lattice over when it is built (it reads the flap rows and
         // columns of the same table).
         let flap_dofs = if carries_flap_dof {
@@ -450,11 +454,21 @@ impl FlutterAnalysis {
                         .map(|b| size(&b.corners))
                         .fold(0.0, f64::max)
                 };
+                let chord = |c: &[[f64; 2]; 4]| (c[3][0] - c[0][0]).max(c[2][0] - c[1][0]);
+                let span = |c: &[[f64; 2]; 4]| c[1][1] - c[0][1];
+                let aspect = surface
+                    .boxes
+                    .iter()
+                    .map(|b| span(&b.corners) / chord(&b.corners))
+                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), a| {
+                        (lo.min(a), hi.max(a))
+                    });
                 let boxes = crate::aero::flutter::LatticeBoxes {
-                    chord_m: largest(&|c| (c[3][0] - c[0][0]).max(c[2][0] - c[1][0])),
+                    chord_m: largest(&chord),
                     chordwise_panels: model.dlm.chordwise_panels,
-                    span_m: largest(&|c| c[1][1] - c[0][1]),
+                    span_m: largest(&span),
                     spanwise_panels: model.dlm.spanwise_panels,
+                    aspect_ratios: aspect,
                 };
                 warnings.extend(boxes.aspect_warning());
                 Some(boxes)

@@ -25,6 +25,7 @@
 pub mod aero_tables;
 pub mod closed_loop;
 pub mod control;
+pub mod fitted_plant;
 pub mod flutter;
 pub mod gust_response;
 pub mod margins;

@@ -9,11 +9,12 @@
 
 use faer::c64;
 
+use super::fitted_plant::FittedPlant;
 use super::{Air, check_speed, density_kg_m3, mode_count};
 use crate::aero::ase::{PlantBuilder, PlantLayout, least_damped_pole, rightmost_pole};
 use crate::aero::dlm::DlmOperator;
 use crate::aero::{AeroModel, PlantInput, PlantOutput, Theory, default_channels, rfa};
-use crate::assembly::{OutputChannel, Structure, assemble};
+use crate::assembly::{Structure, assemble};
 use crate::damping::damping_matrix;
 use crate::error::{Error, InputError};
 use crate::modal::{self, Modes};
@@ -32,6 +33,10 @@ pub const ROGER_K_POINTS: usize = 41;
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantAero {
+    /// The plant the case's aerodynamic theory builds by default ([`PlantAero::resolved`]):
+    /// Jones' lags for strip theory, Roger's fit (default lags, k up to 2) of a tabulated
+    /// operator (the doublet lattice).
+    Default,
     /// Jones' two-lag approximation of Theodorsen's C(k) per strip, with flaps, servo, hinge
     /// moments and the Küssner gust.
     Jones,
@@ -44,6 +49,15 @@ pub enum PlantAero {
 }
 
 impl PlantAero {
+    /// [`PlantAero::Default`] made concrete for `model`; the others as they are.
+    pub fn resolved(&self, model: &Model) -> PlantAero {
+        match self {
+            PlantAero::Default if model.aero_theory.tabulated() => PlantAero::roger(),
+            PlantAero::Default => PlantAero::Jones,
+            other => other.clone(),
+        }
+    }
+
     /// Roger's fit with [`ROGER_DEFAULT_LAGS`] and [`ROGER_DEFAULT_K_MAX`].
     pub fn roger() -> PlantAero {
         PlantAero::Roger {
@@ -105,7 +119,8 @@ pub struct PlantOptions {
 
 impl PlantOptions {
     /// The defaults at speed `speed_m_s`: the case's density, [`super::DEFAULT_MODES`] modes,
-    /// the default channels, Jones' aerodynamics, continuous time.
+    /// the default channels, the case's theory's plant ([`PlantAero::Default`]), continuous
+    /// time.
     pub fn new(speed_m_s: f64) -> PlantOptions {
         PlantOptions {
             speed_m_s,
@@ -113,7 +128,7 @@ impl PlantOptions {
             modes: None,
             inputs: Vec::new(),
             outputs: Vec::new(),
-            aerodynamics: PlantAero::Jones,
+            aerodynamics: PlantAero::Default,
             discrete_dt_s: None,
         }
     }
@@ -249,7 +264,8 @@ fn poles_json<S: serde::Serializer>(poles: &[c64], s: S) -> Result<S::Ok, S::Err
 
 /// The aeroservoelastic plant of `model` as `opts` asks.
 pub fn plant(model: &Model, opts: &PlantOptions) -> Result<PlantResult, Error> {
-    if model.aero_theory == AeroTheory::Dlm && opts.aerodynamics == PlantAero::Jones {
+    let aerodynamics = opts.aerodynamics.resolved(model);
+    if model.aero_theory.tabulated() && aerodynamics == PlantAero::Jones {
         // Jones' lags approximate Theodorsen's C(k) strip by strip; the doublet lattice has no
         // strips: its plant is Roger's fit of the tabulated Q_hh.
         return Err(InputError::new(
@@ -280,14 +296,14 @@ pub fn plant(model: &Model, opts: &PlantOptions) -> Result<PlantResult, Error> {
     let modes = modal::solve(&s, Some(n))?;
     let cv = c.viscous("the aeroservoelastic plant")?;
     let mut load_fits = None;
-    let (ss, layout, roger_fit, rfa) = match &opts.aerodynamics {
-        PlantAero::Jones => {
+    let (ss, layout, roger_fit, rfa) = match &aerodynamics {
+        PlantAero::Jones | PlantAero::Default => {
             let built = PlantBuilder::new(model, &s, &modes, cv)?
                 .build_plant(speed, rho, &inputs, &outputs)?;
             (built.state_space, built.layout, None, None)
         }
         PlantAero::Roger { lags, k_max } | PlantAero::Karpel { lags, k_max } => {
-            let method = match opts.aerodynamics {
+            let method = match aerodynamics {
                 PlantAero::Karpel { .. } => RfaMethod::Karpel,
                 _ => RfaMethod::Roger,
             };
@@ -374,23 +390,14 @@ fn channels(
     Ok((inputs, outputs))
 }
 
-/// Roger's plant: the fit over k = 0..k_max, then the modal plant with force inputs and DoF
-/// outputs; a doublet-lattice case adds its flap columns (flap commands, flap angles) on the
-/// case's second-order servo, its gust column (`gust`), its hinge-moment rows
-/// (`flapN.hinge_moment`) and the root loads (mode displacement, as strip theory's plant):
-/// [`crate::aero::ase::dlm_plant`]. Default channels it cannot carry (strip Roger: gust, root
-/// loads, hinge moments, flaps; DLM: flaps on a hinge spring or a first-order servo) are
-/// dropped; named ones are an error with the reason.
-/// With [`RfaMethod::Karpel`] the structural and flap channels on Karpel's minimum-state fit
-/// (its gust column and load rows are not fitted yet: named ones are refused, default ones
-/// dropped).
+/// Roger's or Karpel's plant at one flight condition: [`FittedPlant`] fitted and built once.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn roger(
     model: &Model,
     s: &Structure,
     modes: &Modes,
     cv: &faer::Mat<f64>,
-    (lags, k_max, method): (&[f64], f64, RfaMethod),
+    fit: (&[f64], f64, RfaMethod),
     speed: f64,
     rho: f64,
     opts: &PlantOptions,
@@ -406,260 +413,18 @@ fn roger(
     ),
     Error,
 > {
-    use crate::aero::ase::dlm_plant::{DlmInput, DlmLoads, DlmOutput, dlm_plant, fit_gust};
-    let dlm = model.aero_theory == AeroTheory::Dlm;
-    let unavailable = |ch: &dyn Fn() -> String, field: &str, hint: &str| {
-        Error::from(
-            InputError::new(
-                field,
-                format!("'{}' is not available with `aerodynamics` roger", ch()),
-            )
-            .hint(hint),
-        )
-    };
-    let strip_hint =
-        "Roger's fit covers the structural modes; use NODE.DOF channels or `aerodynamics` jones";
-    // A flap on a hinge spring makes β a DoF with its own aerodynamic hinge moment in its
-    // equation of motion, which Roger's plant does not carry; a first-order servo gives no β̈
-    // for the A₂ term.
-    let flap_refusal = |f: usize| -> Option<String> {
-        if model.flaps[f].hinge_stiffness_n_m_rad.is_some() {
-            Some(format!(
-                "flap {} has a hinge_stiffness: its angle is a degree of freedom, whose hinge-moment equation the doublet-lattice plant does not carry yet",
-                f + 1
-            ))
-        } else if model.actuator.order != 2 {
-            Some("the doublet-lattice flap plant needs a second-order actuator (order = 2): Roger's A₂ term needs the flap acceleration".into())
-        } else {
-            None
-        }
-    };
-    let mut rin = Vec::new();
-    for i in inputs {
-        match i {
-            PlantInput::Force { eq, label, sign } if *sign == 1.0 => {
-                rin.push((DlmInput::Roger(rfa::RogerInput::Force(*eq)), label.clone()))
-            }
-            PlantInput::Force { label, .. } => {
-                return Err(unavailable(
-                    &|| label.clone(),
-                    "inputs",
-                    "a force positive down (section.h) is not in the doublet-lattice plant: use 1.v (positive up, = −F_h)",
-                ));
-            }
-            PlantInput::FlapCommand(f) if dlm => match flap_refusal(*f) {
-                None => rin.push((DlmInput::Roger(rfa::RogerInput::FlapCommand(*f)), i.label())),
-                Some(_) if opts.inputs.is_empty() => {}
-                Some(why) => return Err(unavailable(&|| i.label(), "inputs", &why)),
-            },
-            PlantInput::Gust if dlm => rin.push((DlmInput::Gust, i.label())),
-            _ if opts.inputs.is_empty() => {}
-            other => return Err(unavailable(&|| other.label(), "inputs", strip_hint)),
-        }
-    }
-    let mut outs = Vec::new();
-    for o in outputs {
-        match o {
-            PlantOutput::Dof {
-                eq,
-                quantity,
-                label,
-                sign,
-            } => outs.push((
-                DlmOutput::Roger(rfa::RogerOutput::Dof(OutputChannel {
-                    label: label.clone(),
-                    eq: *eq,
-                    quantity: *quantity,
-                    sign: *sign,
-                })),
-                label.clone(),
-            )),
-            PlantOutput::FlapAngle(f) | PlantOutput::HingeMoment(f) if dlm => {
-                match flap_refusal(*f) {
-                    None => outs.push((
-                        match o {
-                            PlantOutput::FlapAngle(_) => {
-                                DlmOutput::Roger(rfa::RogerOutput::FlapAngle {
-                                    flap: *f,
-                                    label: o.label(),
-                                })
-                            }
-                            _ => DlmOutput::HingeMoment(*f),
-                        },
-                        o.label(),
-                    )),
-                    Some(_) if opts.outputs.is_empty() => {}
-                    Some(why) => return Err(unavailable(&|| o.label(), "outputs", &why)),
-                }
-            }
-            PlantOutput::RootBendingMoment if dlm => {
-                outs.push((DlmOutput::RootBendingMoment, o.label()))
-            }
-            PlantOutput::RootTorque if dlm => outs.push((DlmOutput::RootTorque, o.label())),
-            _ if opts.outputs.is_empty() => {}
-            other => return Err(unavailable(&|| other.label(), "outputs", strip_hint)),
-        }
-    }
-    let gust = rin.iter().any(|(i, _)| *i == DlmInput::Gust);
-    let hinge = outs
-        .iter()
-        .any(|(o, _)| matches!(o, DlmOutput::HingeMoment(_)));
-    let loads_asked = gust
-        || outs.iter().any(|(o, _)| {
-            matches!(
-                o,
-                DlmOutput::HingeMoment(_) | DlmOutput::RootBendingMoment | DlmOutput::RootTorque
-            )
-        });
-    let with_flaps = dlm
-        && (hinge
-            || rin
-                .iter()
-                .any(|(i, _)| matches!(i, DlmInput::Roger(rfa::RogerInput::FlapCommand(_))))
-            || outs
-                .iter()
-                .any(|(o, _)| matches!(o, DlmOutput::Roger(rfa::RogerOutput::FlapAngle { .. }))));
-    let cs = modes.shapes().transpose() * cv * modes.shapes();
-    let servo = with_flaps.then_some(rfa::Servo {
-        omega_rad_s: model.actuator.omega_rad_s,
-        zeta: model.actuator.zeta,
-    });
-    // The structural and flap channels alone (Roger's or Karpel's plant); the gust column and
-    // the load rows only for Roger's fit of the doublet lattice.
-    let roger_only = |rin: Vec<(DlmInput, String)>, outs: Vec<(DlmOutput, String)>| {
-        let r_in: Vec<_> = rin
-            .into_iter()
-            .filter_map(|(i, l)| match i {
-                DlmInput::Roger(r) => Some((r, l)),
-                DlmInput::Gust => None,
-            })
-            .collect();
-        let r_out: Vec<_> = outs
-            .into_iter()
-            .filter_map(|(o, _)| match o {
-                DlmOutput::Roger(r) => Some(r),
-                _ => None,
-            })
-            .collect();
-        (r_in, r_out)
-    };
-    if method == RfaMethod::Karpel {
-        if loads_asked && (!opts.inputs.is_empty() || !opts.outputs.is_empty()) {
-            let named: Vec<String> = rin
-                .iter()
-                .filter(|(i, _)| *i == DlmInput::Gust)
-                .map(|(_, l)| l.clone())
-                .chain(
-                    outs.iter()
-                        .filter(|(o, _)| !matches!(o, DlmOutput::Roger(_)))
-                        .map(|(_, l)| l.clone()),
-                )
-                .collect();
-            if !named.is_empty() {
-                return Err(InputError::new(
-                    if gust { "inputs" } else { "outputs" },
-                    format!(
-                        "'{}' is not available with Karpel's minimum-state fit: its gust column and load rows are fitted by Roger's method only",
-                        named.join("', '")
-                    ),
-                )
-                .hint("use `aerodynamics` roger (ase --aero roger) for gust inputs, hinge moments and root loads")
-                .into());
-            }
-        }
-        let (r_in, r_out) = roger_only(rin, outs);
-        let (fit, summary) = karpel_fit(model, s, modes, lags, k_max, with_flaps)?;
-        let ss = fit.plant_with_flaps(modes, &cs, speed, rho, servo, &r_in, &r_out)?;
-        let nf = if with_flaps { fit.flaps() } else { 0 };
-        let layout = PlantLayout::karpel(modes, lags.len(), nf);
-        return Ok((ss, layout, None, summary, None));
-    }
-    let (fit, ks, op) = if dlm {
-        let (fit, ks, op) = dlm_fit(model, s, modes, lags, k_max, with_flaps)?;
-        (fit, ks, Some(op))
-    } else {
-        let (fit, ks) = roger_fit_with(model, s, modes, lags, k_max, with_flaps)?;
-        (fit, ks, None)
-    };
-    let nf = if with_flaps { fit.flaps() } else { 0 };
-    let summary = RogerFitSummary {
-        lags: lags.to_vec(),
-        k_max,
-        k_fitted: ks.clone(),
-        max_rel_error: fit.max_rel_error,
-    };
-    let rfa_summary = RfaSummary {
-        method: RfaMethod::Roger,
-        states: lags.len() * (modes.len() + nf),
-        max_rel_error: fit.max_rel_error,
-        iterations: 1,
-        converged: true,
-        lags: lags.to_vec(),
-        k_max,
-        k_fitted: ks.clone(),
-        roger_states: None,
-        roger_max_rel_error: None,
-    };
-    if !loads_asked {
-        let (r_in, r_out) = roger_only(rin, outs);
-        let ss = fit.plant_with_flaps(modes, &cs, speed, rho, servo, &r_in, &r_out)?;
-        let layout = PlantLayout::roger_flaps(modes, lags.len(), nf);
-        return Ok((ss, layout, Some(summary), rfa_summary, None));
-    }
-    let op = op.expect("only a doublet-lattice case has load channels");
-    // Â = −½ Q at the fitted k (the table's own nodes).
-    let nodes: Vec<usize> = ks
-        .iter()
-        .map(|k| {
-            op.table
-                .k
-                .iter()
-                .position(|t| t == k)
-                .expect("a table node")
-        })
-        .collect();
-    let n = modes.len();
-    let half = |m: &faer::Mat<c64>, rows: std::ops::Range<usize>, cols: usize| {
-        faer::Mat::from_fn(rows.len(), cols, |i, j| m[(rows.start + i, j)] * (-0.5))
-    };
-    let mut loads = DlmLoads {
-        root: crate::aero::ase::loads::root_rows(model, s, modes.shapes()),
-        ..DlmLoads::default()
-    };
-    let mut report = DlmLoadFits::default();
-    if gust {
-        let samples: Vec<_> = nodes.iter().map(|&i| half(&op.gust[i], 0..n, 1)).collect();
-        let g = fit_gust(&samples, &ks, lags)?;
-        report.gust_max_rel_error = Some(g.max_rel_error);
-        loads.gust = Some(g);
-    }
-    if hinge {
-        let rows = n..n + nf;
-        let samples: Vec<_> = nodes
-            .iter()
-            .map(|&i| half(&op.table.qhh[i], rows.clone(), n + nf))
-            .collect();
-        let h = rfa::fit_samples(&samples, &ks, lags, fit.b_ref_m)?;
-        let mut worst = h.max_rel_error;
-        if gust {
-            let samples: Vec<_> = nodes
-                .iter()
-                .map(|&i| half(&op.gust[i], rows.clone(), 1))
-                .collect();
-            let hg = fit_gust(&samples, &ks, lags)?;
-            worst = worst.max(hg.max_rel_error);
-            loads.hinge_gust = Some(hg);
-        }
-        report.hinge_max_rel_error = Some(worst);
-        loads.hinge = Some(h);
-    }
-    let (ss, layout) = dlm_plant(&fit, &loads, modes, &cs, speed, rho, servo, &rin, &outs)?;
-    let mut rfa_summary = rfa_summary;
-    if gust {
-        // The gust column's own lag states.
-        rfa_summary.states += lags.len();
-    }
-    Ok((ss, layout, Some(summary), rfa_summary, Some(report)))
+    let fp = FittedPlant::new(
+        model,
+        s,
+        modes,
+        cv,
+        fit,
+        super::fitted_plant::named(opts),
+        inputs,
+        outputs,
+    )?;
+    let (ss, layout) = fp.build(speed, rho)?;
+    Ok((ss, layout, fp.summary, fp.rfa, fp.load_fits))
 }
 
 /// The fit errors of the doublet-lattice plant's gust column and hinge-moment rows (each
@@ -820,7 +585,7 @@ pub fn roger_fit_with(
 
 /// The doublet-lattice branch of [`roger_fit_with`], with the operator (its Q_hh and gust
 /// tables) for the load channels.
-fn dlm_fit(
+pub(super) fn dlm_fit(
     model: &Model,
     s: &Structure,
     modes: &Modes,

@@ -46,15 +46,28 @@ pub(crate) struct RateScale {
 
 impl RateScale {
     /// The scale of a loop whose open-loop poles (continuous-time equivalents) are `poles_s`:
-    /// ω_ref is the lowest frequency of an oscillatory pole among them (0 when there is none).
+    /// ω_ref is the lowest frequency of an oscillatory pole among them (a wing's lowest mode);
+    /// without one, the median |λ| of the finite poles (robust to a few fast poles and to
+    /// integrators, whose computed |λ| is round-off).
     pub(crate) fn of_poles(poles_s: &[c64], dt: f64) -> RateScale {
         let w = poles_s
             .iter()
             .filter(|l| l.re.is_finite() && l.im.abs() > 1e-6 * l.norm())
             .map(|l| l.norm())
             .fold(f64::INFINITY, f64::min);
+        let omega_ref_rad_s = if w.is_finite() {
+            w
+        } else {
+            let mut m: Vec<f64> = poles_s
+                .iter()
+                .filter(|l| l.re.is_finite())
+                .map(|l| l.norm())
+                .collect();
+            m.sort_by(f64::total_cmp);
+            m.get(m.len() / 2).copied().unwrap_or(0.0)
+        };
         RateScale {
-            omega_ref_rad_s: if w.is_finite() { w } else { 0.0 },
+            omega_ref_rad_s,
             dt,
         }
     }

@@ -170,7 +170,15 @@ pub fn lqg(
 
 /// The eigenvalues of a matrix, as a typed error on failure (used for closed loops).
 pub fn eigenvalues(a: &Mat<f64>, what: &str) -> Result<Vec<c64>, Error> {
-    a.eigenvalues().map_err(|_| Error::NoConvergence {
+    let l = a.eigenvalues().map_err(|_| Error::NoConvergence {
         what: format!("eigenvalues of {what}"),
-    })
+    })?;
+    // A NaN pole has no stability verdict: never let it pass as stable.
+    if let Some(p) = l.iter().find(|p| p.re.is_nan() || p.im.is_nan()) {
+        return Err(Error::non_finite(
+            format!("eigenvalues of {what}"),
+            format!("a pole is {} + {}i", p.re, p.im),
+        ));
+    }
+    Ok(l)
 }

@@ -775,7 +775,7 @@ mod tests {
         .unwrap();
         let e = read_state_space(&p).unwrap_err();
         assert!(
-            matches!(&e, Error::Input(ie) if ie.field == "OutputName" && ie.message.contains("empty")),
+            matches!(&e, Error::Input(ie) if ie.field == "controller.outputs" && ie.message.contains("empty")),
             "{e}"
         );
         // A static gain: no states.

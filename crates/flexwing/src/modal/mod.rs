@@ -238,6 +238,12 @@ impl Modes {
             reference_omega2: self.reference_omega2,
         }
     }
+    /// √ of the lowest eigenvalue of the operator that gave the modes (rad/s): ω₁, or the
+    /// lowest wing mode's with soft root springs deflated — the wing's own frequency scale.
+    pub fn reference_omega_rad_s(&self) -> f64 {
+        self.reference_omega2.max(0.0).sqrt()
+    }
+
     pub fn f_hz(&self) -> Vec<f64> {
         self.omega_rad_s
             .iter()

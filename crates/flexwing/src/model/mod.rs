@@ -150,6 +150,14 @@ pub enum AeroTheory {
 }
 
 impl AeroTheory {
+    /// Whether the theory's operator is tabulated in k (the doublet lattice): its time-domain
+    /// plant is then a rational-function fit of the table, not Jones' per-strip lags.
+    pub fn tabulated(self) -> bool {
+        matches!(self, AeroTheory::Dlm)
+    }
+}
+
+impl AeroTheory {
     pub fn name(self) -> &'static str {
         match self {
             AeroTheory::Strip => "strip",

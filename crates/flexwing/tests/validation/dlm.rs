@@ -445,16 +445,25 @@ fn the_reduced_frequency_table_interpolates_and_refuses_extrapolation() {
     assert!(e.contains("aero.dlm.reduced_frequencies"), "{e}");
 }
 
-/// The doublet-lattice plant is Roger's fit of the table: Jones' strip plant refuses the doublet
-/// lattice (`aero.theory`), a fit past the table's end is refused naming `k_max`, and Roger's
-/// plant builds with [η, η̇, lags] states and reports the fitted table nodes.
+/// The doublet-lattice plant is Roger's fit of the table: the default plant of a lattice case
+/// is that fit (the theory decides it, not the caller), Jones' strip plant asked for by name
+/// refuses the doublet lattice (`aero.theory`), a fit past the table's end is refused naming
+/// `k_max`, and Roger's plant builds with [η, η̇, lags] states and reports the fitted table
+/// nodes.
 #[test]
 fn dlm_plant_is_rogers_fit_of_the_table() {
     use flexwing::analysis::plant::{PlantAero, PlantOptions, plant};
     let model = Model::load(&super::example("goland_wing_dlm.toml")).unwrap();
-    let e = plant(&model, &PlantOptions::new(100.0))
-        .unwrap_err()
-        .to_string();
+    let default = plant(&model, &PlantOptions::new(100.0)).unwrap();
+    assert_eq!(
+        default.roger_fit.as_ref().map(|f| f.lags.clone()),
+        Some(flexwing::analysis::plant::ROGER_DEFAULT_LAGS.to_vec())
+    );
+    let jones = PlantOptions {
+        aerodynamics: PlantAero::Jones,
+        ..PlantOptions::new(100.0)
+    };
+    let e = plant(&model, &jones).unwrap_err().to_string();
     assert!(e.contains("aero.theory") && e.contains("roger"), "{e}");
     let roger = |k_max: f64| PlantOptions {
         modes: Some(4),

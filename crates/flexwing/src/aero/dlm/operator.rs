@@ -141,12 +141,12 @@ impl DlmTable {
     }
 }
 
-/// Relative agreement (of max|Q_hh(k)| at the point) between the kernel and the spline at every
-/// midpoint of an automatic table. The midpoint test measures the table without the midpoint;
-/// the table with it is O(2⁻⁴) closer inside (cubic spline, O(h⁴)). Measured on the Goland
-/// lattice (8 × 30 boxes, 10 modes, k to 32): 1e-4, 1e-5, 1e-6, 1e-7 give 77, 129, 215, 349
-/// points and flutter speeds within 7e-8, 1.3e-7, 1e-8 of the 1e-7 table's — 1e-5 keeps the
-/// table's share of a flutter speed near 1e-7.
+/// Relative agreement between the kernel and the spline at every midpoint of an automatic
+/// table, each entry on its own row's and column's scale ([`midpoint_error`]). The midpoint
+/// test measures the table without the midpoint; the table with it is O(2⁻⁴) closer inside
+/// (cubic spline, O(h⁴)). Measured (tests/dlm_lattice.rs): the Goland lattice (8 × 30 boxes,
+/// 10 modes, k to 32.3) takes 133 points and its flutter speed is a dense explicit table's
+/// (527 points) within 1.3e-7; a typical section on a 10 × 10 lattice, 79 points, 4e-8.
 pub const AUTO_TABLE_TOLERANCE: f64 = 1e-5;
 
 /// Most reduced frequencies of an automatic table (one kernel factorization each).
@@ -247,10 +247,23 @@ impl DlmOperator {
                 .collect()
         };
         let automatic = settings.automatic_table && k_needed.is_some();
+        let mut table_warnings = Vec::new();
         let (ks, tables, max_midpoint_error) = if automatic {
-            let k_top = k_needed.unwrap_or(0.0).clamp(0.0, MAX_REDUCED_FREQUENCY);
+            let wanted = k_needed.unwrap_or(0.0).max(0.0);
+            let k_top = wanted.min(MAX_REDUCED_FREQUENCY);
+            if wanted > k_top {
+                table_warnings.push(format!(
+                    "the analysis reaches k = {wanted:.3}, beyond the automatic doublet-lattice table's limit k = {MAX_REDUCED_FREQUENCY}: raise the lowest speed or use fewer modes (k = ω b_ref/U)"
+                ));
+            }
             let (ks, tables, err) = refine_table(seed_table(k_top), &at)?;
-            (ks, tables, Some(err))
+            if err.is_nan() || err > AUTO_TABLE_TOLERANCE {
+                table_warnings.push(format!(
+                    "the automatic doublet-lattice table stopped at {} reduced frequencies with the spline {err:.2e} off the kernel at a midpoint (aimed at {AUTO_TABLE_TOLERANCE:.0e}): its interpolation error is of that order",
+                    ks.len()
+                ));
+            }
+            (ks, tables, err.is_finite().then_some(err))
         } else {
             let ks = settings.reduced_frequencies.clone();
             let tables = at(&ks)?;
@@ -274,7 +287,7 @@ impl DlmOperator {
             b_ref_m,
             mach,
             basis_dim: t.ncols(),
-            warnings: Mutex::new(Vec::new()),
+            warnings: Mutex::new(table_warnings),
         })
     }
 
@@ -317,6 +330,30 @@ impl DlmOperator {
     }
 }
 
+/// The disagreement of the spline `spline` with the kernel's `q` at one k: each entry judged on
+/// its own row's and column's scale √(rᵢ cⱼ) (rᵢ, cⱼ the largest |Q| of row i and column j),
+/// so a high mode's small generalized forces are held to the same relative accuracy as the
+/// first bending mode's large ones.
+fn midpoint_error(q: &Mat<c64>, spline: &Mat<c64>) -> f64 {
+    let (m, n) = (q.nrows(), q.ncols());
+    let row: Vec<f64> = (0..m)
+        .map(|i| (0..n).map(|j| q[(i, j)].norm()).fold(0.0, f64::max))
+        .collect();
+    let col: Vec<f64> = (0..n)
+        .map(|j| (0..m).map(|i| q[(i, j)].norm()).fold(0.0, f64::max))
+        .collect();
+    let mut worst = 0.0f64;
+    for i in 0..m {
+        for j in 0..n {
+            let scale = (row[i] * col[j]).sqrt();
+            if scale > 0.0 {
+                worst = worst.max((q[(i, j)] - spline[(i, j)]).norm() / scale);
+            }
+        }
+    }
+    worst
+}
+
 /// Q_hh and Q_hg at one reduced frequency.
 type Samples = (Mat<c64>, Mat<c64>);
 
@@ -348,23 +385,14 @@ fn refine_table(
     let mut vals = at(&ks)?;
     // Intervals to test: all at first, then the halves of those that failed.
     let mut open: Vec<f64> = ks.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let mut worst = 0.0;
+    let mut worst = f64::NAN;
     while !open.is_empty() && ks.len() + open.len() <= AUTO_TABLE_MAX_POINTS {
         let table = DlmTable::new(ks.clone(), vals.iter().map(|v| v.0.clone()).collect());
         let mids = at(&open)?;
         worst = 0.0f64;
         let mut next = Vec::new();
         for (&k, v) in open.iter().zip(mids) {
-            let spline = table.clamped(k);
-            let scale = (0..v.0.nrows())
-                .flat_map(|i| (0..v.0.ncols()).map(move |j| (i, j)))
-                .map(|(i, j)| v.0[(i, j)].norm())
-                .fold(0.0, f64::max);
-            let diff = (0..v.0.nrows())
-                .flat_map(|i| (0..v.0.ncols()).map(move |j| (i, j)))
-                .map(|(i, j)| (v.0[(i, j)] - spline[(i, j)]).norm())
-                .fold(0.0, f64::max);
-            let err = if scale > 0.0 { diff / scale } else { diff };
+            let err = midpoint_error(&v.0, &table.clamped(k));
             worst = worst.max(err);
             let i = ks.partition_point(|&x| x < k);
             if err > AUTO_TABLE_TOLERANCE {
