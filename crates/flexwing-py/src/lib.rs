@@ -696,12 +696,14 @@ impl Model {
         Ok(Py::new(py, flutter_result(py, &analysis, &r)?)?.into_any())
     }
 
-    /// plant(speed, density=None, altitude=None, modes=None, inputs=None, outputs=None, aero="jones", lags=None, k_max=None, discrete=None) -> StateSpace
+    /// plant(speed, density=None, altitude=None, modes=None, inputs=None, outputs=None, aero=None, lags=None, k_max=None, discrete=None) -> StateSpace
     ///
     /// The aeroservoelastic plant at one flight condition (`flexwing ase`): structure,
-    /// unsteady aerodynamics (Jones' lags per strip, or Roger's fit with `aero="roger"`), flap
-    /// actuator and gust, as a StateSpace with its `poles`.
-    #[pyo3(signature = (speed, density=None, altitude=None, modes=None, inputs=None, outputs=None, aero="jones", lags=None, k_max=None, discrete=None))]
+    /// unsteady aerodynamics (by default the plant the case's theory builds: Jones' lags per
+    /// strip for strip theory, Roger's fit of the doublet-lattice table; or `aero="jones"`,
+    /// `"roger"`, `"karpel"` by name; `lags`/`k_max` alone ask for Roger's fit), flap actuator
+    /// and gust, as a StateSpace with its `poles`.
+    #[pyo3(signature = (speed, density=None, altitude=None, modes=None, inputs=None, outputs=None, aero=None, lags=None, k_max=None, discrete=None))]
     fn plant(
         &self,
         py: Python<'_>,
@@ -711,13 +713,16 @@ impl Model {
         modes: Option<usize>,
         inputs: Option<Vec<String>>,
         outputs: Option<Vec<String>>,
-        aero: &str,
+        aero: Option<&str>,
         lags: Option<Vec<f64>>,
         k_max: Option<f64>,
         discrete: Option<f64>,
     ) -> PyResult<StateSpace> {
         use flexwing::analysis::plant::{ROGER_DEFAULT_K_MAX, ROGER_DEFAULT_LAGS};
+        let fit_given = lags.is_some() || k_max.is_some();
+        let aero = aero.unwrap_or(if fit_given { "roger" } else { "default" });
         let aerodynamics = match aero {
+            "default" => PlantAero::Default,
             "jones" => {
                 for (field, given) in [("lags", lags.is_some()), ("k_max", k_max.is_some())] {
                     if given {
@@ -737,7 +742,7 @@ impl Model {
             a => {
                 return Err(input_err(
                     "aerodynamics",
-                    format!("'{a}': expected jones, roger or karpel"),
+                    format!("'{a}': expected default, jones, roger or karpel"),
                 ));
             }
         };

@@ -106,7 +106,7 @@ class Model:
         modes: Optional[int] = None,
         inputs: Optional[Sequence[str]] = None,
         outputs: Optional[Sequence[str]] = None,
-        aero: str = "jones",
+        aero: Optional[str] = None,
         lags: Optional[Sequence[float]] = None,
         k_max: Optional[float] = None,
         discrete: Optional[float] = None,
