@@ -7,6 +7,7 @@ mod ase;
 mod check;
 mod common;
 mod control;
+mod correlate;
 mod flutter;
 mod frf;
 mod matrices;
@@ -95,6 +96,11 @@ enum Command {
     ///
     /// Example: flexwing sweep examples/goland_wing.toml --set segment.1.EI=8e6:12e6:11 --analysis flutter --csv sweep.csv
     Sweep(sweep::Args),
+    /// Test-analysis correlation: measured modes (UFF or CSV) against the model's: MAC matrix,
+    /// pairs, frequency errors, COMAC.
+    ///
+    /// Example: flexwing correlate examples/gvt_wing.toml --test examples/gvt_wing_test.uff --plot mac.svg
+    Correlate(correlate::Args),
     /// Shell completions on stdout.
     ///
     /// Example: flexwing completions bash > /etc/bash_completion.d/flexwing
@@ -252,6 +258,7 @@ fn main() {
         Command::Matrices(a) => matrices::run(a, &opts),
         Command::Aero(a) => aero::run(a, &opts),
         Command::Sweep(a) => sweep::run(a, &cli.set, &opts),
+        Command::Correlate(a) => correlate::run(a, &opts),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             let mut script = Vec::new();

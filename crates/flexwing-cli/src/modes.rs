@@ -53,6 +53,15 @@ pub struct Args {
     /// Lanczos convergence: relative residual of each pair in the inverse problem.
     #[arg(long, default_value = "1e-12")]
     tol: f64,
+    /// Write the modes at test points as UFF (2411 nodes + one 55 real normal mode a mode, f in
+    /// Hz; z = v - x*phi): a pretest model for a ground-vibration test (docs/correlation.md).
+    #[arg(long, value_name = "FILE")]
+    uff: Option<PathBuf>,
+    /// The test points for --uff: a CSV of y_m,x_m rows (header first) or a UFF file's nodes
+    /// (x aft of the elastic axis, y spanwise) [default: leading and trailing edge at every node
+    /// of a segment with a chord, the elastic axis elsewhere].
+    #[arg(long, value_name = "FILE", requires = "uff")]
+    points: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -98,10 +107,16 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             ("--csv", &a.csv),
             ("--shapes-csv", &a.shapes_csv),
             ("--plot", &a.plot),
+            ("--uff", &a.uff),
         ],
         opts,
     )?;
     let model = load_model(a.case.as_deref())?;
+    let points = match (&a.uff, &a.points) {
+        (None, _) => None,
+        (Some(_), Some(p)) => Some(flexwing::io::test_modes::read_points(p)?),
+        (Some(_), None) => Some(flexwing::correlation::default_points(&model)),
+    };
     if a.plot.is_some() && model.section.is_some() {
         // Before any output is written: a section's span is rigid, its shapes are 2 numbers.
         return Err(flexwing::error::InputError::new(
@@ -137,6 +152,19 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
         modes
             .shapes_table(&r.dofs, &r.node_x_m)
             .write_csv(p, opts.force)?;
+    }
+    if let (Some(path), Some(points)) = (&a.uff, &points) {
+        use flexwing::correlation::{observation, shapes_at};
+        let t = observation(st.model(), &st.structure().dofs, points)
+            .map_err(|e| crate::common::flag_names(e, &[("points", "--points")]))?;
+        let text = flexwing::io::test_modes::model_modes_uff(
+            &r.title,
+            points,
+            &modes.f_hz(),
+            &modes.names,
+            &shapes_at(&t, modes),
+        );
+        flexwing::io::write_atomic(path, text.as_bytes(), opts.force)?;
     }
     if let Some(p) = &a.plot {
         plot::save(

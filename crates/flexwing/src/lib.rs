@@ -31,6 +31,8 @@
 //!   (flutter; modes, state space, frequency response and time simulation of the structure),
 //!   what the CLI, the report and the Python package run;
 //! - [`sweep`]: many analyses of one case with fields varied;
+//! - [`correlation`]: measured (ground-vibration test) modes against the model's: MAC, pairing,
+//!   COMAC, eigen-sensitivities and model updating;
 //! - [`io`], [`plot`]: writers and figures; they consume result types only;
 //! - [`cancel`]: the stop request long loops check (Ctrl-C from Python).
 //!
@@ -75,6 +77,7 @@ pub mod analysis;
 pub mod assembly;
 pub mod cancel;
 pub mod control;
+pub mod correlation;
 pub mod damping;
 pub mod element;
 pub mod error;

@@ -26,6 +26,7 @@ const LAYERS: &[&str] = &[
     "aero",
     "analysis",
     "sweep",
+    "correlation",
     "io",
     "plot",
 ];

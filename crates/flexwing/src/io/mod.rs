@@ -14,4 +14,6 @@ pub mod f06;
 pub mod import;
 pub use import::read_state_space;
 pub mod journal;
+pub mod test_modes;
+pub mod uff;
 pub use export::write_state_space;

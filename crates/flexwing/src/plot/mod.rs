@@ -5,6 +5,7 @@
 
 mod bode;
 mod flutter;
+mod mac;
 mod margins;
 mod modes;
 mod planform;
@@ -13,6 +14,7 @@ mod time;
 
 pub use bode::bode;
 pub use flutter::flutter_diagram;
+pub use mac::{MacMatrix, mac_matrix};
 pub use margins::{MarginsPlot, margins_plot};
 pub use modes::{animated_mode, mode_shapes};
 pub use planform::{Planform, planform};

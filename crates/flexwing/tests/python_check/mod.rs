@@ -1,5 +1,5 @@
 //! The Python reference checks' gates: python3 with the reference packages (numpy and scipy;
-//! DLR's PanelAero; python-control). CI installs them (.ci/run) and a missing install fails
+//! DLR's PanelAero; python-control; pyuff). CI installs them (.ci/run) and a missing install fails
 //! there; elsewhere the check is skipped with a note.
 
 use std::process::Command;
@@ -38,6 +38,12 @@ pub fn panelaero_available(what: &str) -> bool {
 #[allow(dead_code)]
 pub fn control_available(what: &str) -> bool {
     python_available("numpy, scipy, control", "python-control", what)
+}
+
+/// Whether pyuff (with numpy) is there for the UFF and MAC checks of the correlation.
+#[allow(dead_code)]
+pub fn pyuff_available(what: &str) -> bool {
+    python_available("numpy, pyuff", "pyuff", what)
 }
 
 /// Runs `tests/python/<script>` with `args` and asserts it succeeded (its stdout, which holds
