@@ -40,8 +40,9 @@
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, c64};
 
+use super::fitted_plant::PlantFamily;
 use super::{Air, check_speed, density_kg_m3, mode_count};
-use crate::aero::ase::{PlantBuilder, PlantInput, PlantOutput};
+use crate::aero::ase::{PlantInput, PlantOutput};
 use crate::assembly::assemble;
 use crate::assembly::channels::canonical_label;
 use crate::damping::damping_matrix;
@@ -512,9 +513,9 @@ fn growth_crossings(
 /// outputs as plant inputs, its inputs as plant outputs, by canonical label): the structure,
 /// modes and damping prepared once.
 pub(super) struct LoopPlants {
-    builder: PlantBuilder,
-    inputs: Vec<PlantInput>,
-    outputs: Vec<PlantOutput>,
+    /// The case's plant at any (U, ρ): Jones' strip plant or the fit of a tabulated operator,
+    /// as the theory builds it ([`super::plant::PlantAero::Default`]).
+    family: PlantFamily,
     controller_inputs: Vec<String>,
     controller_outputs: Vec<String>,
     pub(super) rho: f64,
@@ -535,14 +536,6 @@ impl LoopPlants {
         controller: &StateSpace,
         options: &ClosedLoopOptions,
     ) -> Result<LoopPlants, Error> {
-        if model.aero_theory == crate::model::AeroTheory::Dlm {
-            return Err(InputError::new(
-                "aero.theory",
-                "the closed loop is built on the strip-theory plant, the case has theory = \"dlm\"",
-            )
-            .hint("set theory = \"strip\"")
-            .into());
-        }
         let flight = model.flight.unwrap_or_default();
         let speeds = match &options.speeds_m_s {
             Some(v) => v.clone(),
@@ -561,16 +554,24 @@ impl LoopPlants {
         let c = damping_matrix(&s, &model.damping)?;
         let modes = modal::solve(&s, Some(n))?;
         let cv = c.viscous("the closed loop")?;
-        let builder = PlantBuilder::new(model, &s, &modes, cv)?;
-        Ok(LoopPlants {
-            builder,
+        let family = PlantFamily::new(
+            model,
+            &s,
+            &modes,
+            cv,
+            &super::plant::PlantAero::Default,
             inputs,
             outputs,
+        )?;
+        let mut warnings = modes.warnings.clone();
+        warnings.extend(family.rfa().and_then(super::plant::RfaSummary::warning));
+        Ok(LoopPlants {
+            family,
             controller_inputs: controller.inputs.clone(),
             controller_outputs: controller.outputs.clone(),
             rho,
             speeds,
-            warnings: modes.warnings.clone(),
+            warnings,
             modes,
             flap_branches: crate::aero::ase::flap_branch_starts(model),
             b_ref_m: model
@@ -588,7 +589,7 @@ impl LoopPlants {
 
     /// The plant at `u` (m/s) and density `rho` (kg/m³): the branch start sweeps the density.
     fn at_density(&self, u: f64, rho: f64) -> Result<StateSpace, Error> {
-        let mut p = self.builder.build(u, rho, &self.inputs, &self.outputs)?;
+        let mut p = self.family.at(u, rho)?;
         // Built in the controller's order; the plant's own labels may differ from the
         // controller's spelling (`tip.phi` is the plant's `21.phi.disp`).
         p.inputs = self.controller_outputs.clone();

@@ -467,6 +467,22 @@ impl PlantFamily {
         }
     }
 
+    /// The plant's state space at (U, ρ) with its state layout (the flap angle and rate
+    /// states a limited actuator clips).
+    pub fn at_with_layout(&self, u: f64, rho: f64) -> Result<(StateSpace, PlantLayout), Error> {
+        match self {
+            PlantFamily::Jones {
+                builder,
+                inputs,
+                outputs,
+            } => {
+                let built = builder.build_plant(u, rho, inputs, outputs)?;
+                Ok((built.state_space, built.layout))
+            }
+            PlantFamily::Fitted(f) => f.build(u, rho),
+        }
+    }
+
     /// The fit's summary, for a fitted plant.
     pub fn rfa(&self) -> Option<&RfaSummary> {
         match self {

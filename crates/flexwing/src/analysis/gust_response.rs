@@ -38,7 +38,7 @@ use faer::linalg::solvers::DenseSolveCore;
 
 use super::closed_loop::{self, close_loop};
 use super::{Air, check_speed, density_kg_m3, mode_count};
-use crate::aero::ase::{FlapAngleStates, PlantBuilder, PlantInput, PlantOutput};
+use crate::aero::ase::{FlapAngleStates, PlantInput, PlantOutput};
 use crate::assembly::assemble;
 use crate::assembly::channels::canonical_label;
 use crate::damping::damping_matrix;
@@ -557,7 +557,8 @@ fn rename(e: Error, field: &str) -> Error {
 /// asked for, the signals sampled (turbulence from `opts.seed`), [`simulate_loop`], and the
 /// summary with a warning for every limit reached and for an unstable linear loop.
 ///
-/// Errors: a DLM case (`aero.theory`); the speed, density, modes (as the plant's fields); a
+/// Errors: a channel the case's plant cannot carry (the lattice's: a flap on a hinge spring,
+/// a first-order servo); the speed, density, modes (as the plant's fields); a
 /// controller label that is no plant channel (`controller.inputs` / `controller.outputs`); an
 /// exogenous input that is no plant input, repeated or driven by the controller
 /// (`excitation`); limits ≤ 0 (`limits.angle_rad`, `limits.rate_rad_s`); the step, the
@@ -567,14 +568,6 @@ pub fn simulate_closed_loop(
     controller: &StateSpace,
     opts: &GustResponseOptions,
 ) -> Result<GustResponse, Error> {
-    if model.aero_theory == crate::model::AeroTheory::Dlm {
-        return Err(InputError::new(
-            "aero.theory",
-            "the closed-loop gust response is built on the strip-theory plant (Küssner's gust), the case has theory = \"dlm\"",
-        )
-        .hint("set theory = \"strip\"")
-        .into());
-    }
     let speed = check_speed("speed_m_s", opts.speed_m_s)?;
     let limits = FlapLimits {
         angle_rad: opts.limits.angle_rad.or(model.actuator.max_angle_rad),
@@ -634,9 +627,18 @@ pub fn simulate_closed_loop(
     let c = damping_matrix(&s, &model.damping)?;
     let modes = modal::solve(&s, Some(nmodes))?;
     let cv = c.viscous("the closed-loop gust response")?;
-    let built =
-        PlantBuilder::new(model, &s, &modes, cv)?.build_plant(speed, rho, &inputs, &outputs)?;
-    let plant = built.state_space;
+    // The plant the case's theory builds (Jones' strip plant, or the fit of the lattice's
+    // table with its gust column), with the flap states a limited actuator clips.
+    let (plant, layout) = super::fitted_plant::PlantFamily::new(
+        model,
+        &s,
+        &modes,
+        cv,
+        &super::plant::PlantAero::Default,
+        inputs,
+        outputs,
+    )?
+    .at_with_layout(speed, rho)?;
     // The controller relabelled with the plant's spelling of the same channels (built in its
     // order): `tip.phi` is the plant's `21.phi.disp`.
     let mut k = controller.clone();
@@ -703,7 +705,7 @@ pub fn simulate_closed_loop(
     }
     // The plant's exogenous inputs in its order are exactly the excitations in theirs (built
     // after the controller's commands).
-    let run = simulate_loop(&plant, &built.layout.flap_angles(), &k, &w, dt, limits)?;
+    let run = simulate_loop(&plant, &layout.flap_angles(), &k, &w, dt, limits)?;
     let cl = close_loop(&plant, &k)?;
     let rate = cl
         .poles_s()
