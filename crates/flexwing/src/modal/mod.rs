@@ -273,6 +273,9 @@ pub const MAX_BACKWARD_ERROR_DENSE: f64 = 1e-8;
 /// above √(λ_ref·λ_max) where `finish` takes the K Rayleigh quotient, whose shapes the
 /// flexibility reduction gets only to ε·λ/λ_ref (measured up to 3e-8 on 180-DoF complete
 /// solves); their ω is the Rayleigh quotient's, second order in the shape error.
+/// Largest residual the dense path's highest modes are warned for rather than refused.
+const HIGH_MODE_MAX_RESIDUAL: f64 = 1e-5;
+
 fn check_residuals(s: &Structure, modes: &mut Modes, path: SolverPath) -> Result<(), Error> {
     let (max, high) = match path {
         SolverPath::Dense => (
@@ -283,8 +286,13 @@ fn check_residuals(s: &Structure, modes: &mut Modes, path: SolverPath) -> Result
     };
     let bad = |r: f64| r.is_nan() || r > max; // NaN fails too: not `r > max`
     let is_high = |i: usize| modes.omega_rad_s[i].powi(2) > high;
+    // The exception is bounded: ε·λ/λ_ref is measured up to 3e-8; a highest mode's shape off
+    // by more than HIGH_MODE_MAX_RESIDUAL is a wrong shape, an error like any other.
     let high_bad: Vec<usize> = (0..modes.len())
-        .filter(|&i| is_high(i) && bad(modes.residuals[i]) && modes.residuals[i].is_finite())
+        .filter(|&i| {
+            let r = modes.residuals[i];
+            is_high(i) && bad(r) && r <= HIGH_MODE_MAX_RESIDUAL
+        })
         .collect();
     if let (Some(&first), Some(worst)) = (
         high_bad.first(),

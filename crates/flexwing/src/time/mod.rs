@@ -213,7 +213,10 @@ fn discretize_blocks(
         inputs: ss.inputs.clone(),
         outputs: ss.outputs.clone(),
     };
-    check_finite_system(&sd, "discretization")?;
+    // The continuous system was finite: a non-finite discrete one is e^(A·dt) (or its input
+    // integral) overflowing on a pole that grows over dt — the sample time's fault.
+    check_finite_system(&sd, "discretization")
+        .map_err(|_| expm_refused(expm::ExpmError::Overflow, dt))?;
     Ok((sd, gamma2))
 }
 
@@ -380,4 +383,34 @@ fn run_discrete_with(
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pole growing by e^{700} over the step keeps e^(A·dt) finite, but its input integral
+    /// (e^{700} − 1)/700 · B overflows: the sample time is refused as too long, with the hint,
+    /// not reported as a non-finite matrix entry.
+    #[test]
+    fn an_overflowing_input_integral_is_a_too_long_sample_time() {
+        let ss = StateSpace {
+            a: Mat::from_fn(1, 1, |_, _| 700.0),
+            b: Mat::from_fn(1, 1, |_, _| 1e300),
+            c: Mat::from_fn(1, 1, |_, _| 1.0),
+            d: Mat::zeros(1, 1),
+            dt: 0.0,
+            states: vec!["x".into()],
+            inputs: vec!["u".into()],
+            outputs: vec!["y".into()],
+        };
+        let e = discretize(&ss, 1.0, Hold::Zoh).unwrap_err();
+        match e {
+            Error::Input(i) => {
+                assert_eq!(i.field, "sample time");
+                assert!(i.message.contains("too long"), "{}", i.message);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 }
