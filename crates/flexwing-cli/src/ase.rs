@@ -71,10 +71,12 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
     io::export::ExportFormat::from_path(&a.out)?;
     check_named_outputs(&[("--out", &Some(a.out.clone()))], opts)?;
     let model = load_model(a.case.as_deref())?;
-    // Jones' lags are strip theory's: a doublet-lattice case fits its table (Roger) by default.
-    let aero = a.aero.unwrap_or(match model.aero_theory {
-        flexwing::model::AeroTheory::Dlm => AeroArg::Roger,
-        flexwing::model::AeroTheory::Strip => AeroArg::Jones,
+    // Without --aero, the plant the case's theory builds (the library decides: Jones' lags for
+    // strip theory, Roger's fit of a tabulated operator).
+    let aero = a.aero.unwrap_or(match PlantAero::Default.resolved(&model) {
+        PlantAero::Jones | PlantAero::Default => AeroArg::Jones,
+        PlantAero::Roger { .. } => AeroArg::Roger,
+        PlantAero::Karpel { .. } => AeroArg::Karpel,
     });
     // Roger's settings are refused with Jones' lags rather than ignored in silence.
     if aero == AeroArg::Jones {
@@ -126,9 +128,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             fit.lags.len(),
             fit.max_rel_error,
             fit.k_fitted.len(),
-            match model.aero_theory {
-                flexwing::model::AeroTheory::Dlm => " of the doublet-lattice table",
-                flexwing::model::AeroTheory::Strip => "",
+            if model.aero_theory.tabulated() {
+                " of the doublet-lattice table"
+            } else {
+                ""
             }
         )?;
     }
@@ -160,9 +163,10 @@ pub fn run(a: Args, opts: &Options) -> Result<(), Error> {
             fit.iterations,
             if fit.converged { "" } else { ", NOT converged" },
             fit.k_fitted.len(),
-            match model.aero_theory {
-                flexwing::model::AeroTheory::Dlm => " of the doublet-lattice table",
-                flexwing::model::AeroTheory::Strip => "",
+            if model.aero_theory.tabulated() {
+                " of the doublet-lattice table"
+            } else {
+                ""
             }
         )?;
     }

@@ -14,7 +14,7 @@ use flexwing::analysis::structural::{
 use flexwing::assembly::DofMap;
 use flexwing::io::{Table, write_atomic};
 use flexwing::modal::Modes;
-use flexwing::model::{AeroTheory, Model};
+use flexwing::model::Model;
 use flexwing::plot::{self, Figure};
 use flexwing::statespace;
 use flexwing::time::Signal;
@@ -136,10 +136,7 @@ impl Page {
 }
 
 fn theory_text(model: &Model) -> &'static str {
-    match model.aero_theory {
-        AeroTheory::Dlm => "doublet-lattice aerodynamics",
-        _ => "Theodorsen strip theory",
-    }
+    model.aero_theory.describe()
 }
 
 /// The doublet-lattice figures (issue 13 item 4): the planform with its boxes, and |Δcp| of the
@@ -1118,7 +1115,7 @@ fn build(a: Args, opts: &Options) -> Result<(), Error> {
             ),
             opts,
         )?;
-        if model.aero_theory == AeroTheory::Dlm {
+        if model.aero_theory.lifting_surface() {
             dlm_sections(&mut page, &dir, &model, n, rho, points, opts)?;
         }
     }

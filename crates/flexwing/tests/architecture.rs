@@ -128,3 +128,49 @@ fn module_dependencies_point_down_the_pipeline() {
         "dependencies pointing up the pipeline: {up:?}"
     );
 }
+
+/// The aerodynamic theory is decided behind the seam: the CLI and the Python package never name
+/// it (they pass the case to the library, which asks the theory's capabilities:
+/// `AeroTheory::tabulated`, `lifting_surface`, `describe`), and the library names it outside
+/// `model/` at most as often as today — a ratchet that only falls, to 0 when the operator
+/// factory carries every choice.
+#[test]
+fn no_theory_is_named_above_the_seam() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let count = |dirs: &[PathBuf], skip: &str| -> Vec<(PathBuf, usize)> {
+        let mut files = Vec::new();
+        for d in dirs {
+            sources(d, &mut files);
+        }
+        files
+            .into_iter()
+            .filter(|f| !f.to_string_lossy().contains(skip))
+            .filter_map(|f| {
+                let n = std::fs::read_to_string(&f)
+                    .unwrap()
+                    .matches("AeroTheory::")
+                    .count();
+                (n > 0).then_some((f, n))
+            })
+            .collect()
+    };
+    let glue = count(
+        &[
+            root.join("../flexwing-cli/src"),
+            root.join("../flexwing-py/src"),
+        ],
+        "\u{0}",
+    );
+    assert!(
+        glue.is_empty(),
+        "the CLI and Python name a theory: {glue:?}"
+    );
+    let library = count(&[root.join("src")], "/model/");
+    let total: usize = library.iter().map(|(_, n)| n).sum();
+    println!("AeroTheory:: outside model/: {total} ({library:?})");
+    const RATCHET: usize = 23;
+    assert!(
+        total <= RATCHET,
+        "{total} theory matches outside model/ (ratchet {RATCHET}): ask the theory's capabilities instead: {library:?}"
+    );
+}

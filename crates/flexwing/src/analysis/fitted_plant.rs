@@ -20,7 +20,7 @@ use crate::aero::{PlantInput, PlantOutput, rfa};
 use crate::assembly::{OutputChannel, Structure};
 use crate::error::{Error, InputError};
 use crate::modal::Modes;
-use crate::model::{AeroTheory, Model};
+use crate::model::Model;
 use crate::statespace::StateSpace;
 
 /// The fitted aerodynamics and the channels they carry.
@@ -85,7 +85,9 @@ impl FittedPlant {
         outputs: &[PlantOutput],
     ) -> Result<FittedPlant, Error> {
         let (named_inputs, named_outputs) = named;
-        let dlm = model.aero_theory == AeroTheory::Dlm;
+        // The lattice's table carries flap columns, a gust column and load rows: Roger's fit of
+        // them extends the plant's channels.
+        let dlm = model.aero_theory.tabulated();
         let unavailable = |ch: &dyn Fn() -> String, field: &str, hint: &str| {
             Error::from(
                 InputError::new(

@@ -155,6 +155,20 @@ impl AeroTheory {
     pub fn tabulated(self) -> bool {
         matches!(self, AeroTheory::Dlm)
     }
+
+    /// Whether the theory models the wing as a lifting surface of boxes (the doublet lattice:
+    /// its planform and pressures can be drawn).
+    pub fn lifting_surface(self) -> bool {
+        matches!(self, AeroTheory::Dlm)
+    }
+
+    /// The theory in words, for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            AeroTheory::Dlm => "doublet-lattice aerodynamics",
+            AeroTheory::Strip => "Theodorsen strip theory",
+        }
+    }
 }
 
 impl AeroTheory {
