@@ -17,6 +17,7 @@ mod report;
 mod simulate;
 mod statespace;
 mod sweep;
+mod update;
 
 use clap::{Parser, Subcommand};
 
@@ -101,6 +102,11 @@ enum Command {
     ///
     /// Example: flexwing correlate examples/gvt_wing.toml --test examples/gvt_wing_test.uff --plot mac.svg
     Correlate(correlate::Args),
+    /// Model updating: case-file values fitted to measured modes (Levenberg-Marquardt, analytic
+    /// eigen-sensitivities); writes the updated case file, comments kept.
+    ///
+    /// Example: flexwing update examples/gvt_wing.toml --test examples/gvt_wing_test.uff --parameter segment.1.EI --parameter segment.2.GJ --out updated.toml
+    Update(update::Args),
     /// Shell completions on stdout.
     ///
     /// Example: flexwing completions bash > /etc/bash_completion.d/flexwing
@@ -259,6 +265,7 @@ fn main() {
         Command::Aero(a) => aero::run(a, &opts),
         Command::Sweep(a) => sweep::run(a, &cli.set, &opts),
         Command::Correlate(a) => correlate::run(a, &opts),
+        Command::Update(a) => update::run(a, &opts),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             let mut script = Vec::new();

@@ -135,3 +135,103 @@ fn bad_test_files_are_input_errors() {
     );
     assert!(!dir.path().join("m.uff").exists(), "nothing half-written");
 }
+
+/// update: the worked example's parameters within 2 std of the truth (EI 2688, GJ 510, m 1.512),
+/// the updated file keeps the comments and changes only the three values, --json has the
+/// documented fields; a parameter not written in the file is exit 2 and writes nothing.
+#[test]
+fn update_the_example() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("updated.toml");
+    let args = |out: &str, extra: &[&'static str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "update",
+            &example("gvt_wing.toml"),
+            "--test",
+            &example("gvt_wing_test.uff"),
+            "--parameter",
+            "segment.1.EI",
+            "--parameter",
+            "segment.2.GJ:300:900",
+            "--parameter",
+            "segment.3.m",
+            "--freq-weight",
+            "500",
+            "--shape-weight",
+            "100",
+            "--out",
+            out,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let a = args(out.to_str().unwrap(), &["--json"]);
+    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in ["parameters", "pairs", "iterations", "converged", "warnings"] {
+        assert!(j.get(key).is_some(), "{key}");
+    }
+    assert_eq!(j["converged"], true);
+    for (p, truth) in j["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([2688.0, 510.0, 1.512])
+    {
+        let (u, s) = (p["updated"].as_f64().unwrap(), p["std"].as_f64().unwrap());
+        assert!((u - truth).abs() < 2.0 * s, "{p} vs {truth}");
+        for key in ["path", "initial", "updated", "std"] {
+            assert!(p.get(key).is_some());
+        }
+    }
+    let pair = &j["pairs"][0];
+    for key in [
+        "test",
+        "model",
+        "f_test_hz",
+        "f_initial_hz",
+        "f_updated_hz",
+        "mac_initial",
+        "mac_updated",
+    ] {
+        assert!(pair.get(key).is_some(), "{key}");
+    }
+    let original = std::fs::read_to_string(example("gvt_wing.toml")).unwrap();
+    let updated = std::fs::read_to_string(&out).unwrap();
+    let changed: Vec<(&str, &str)> = original
+        .lines()
+        .zip(updated.lines())
+        .filter(|(a, b)| a != b)
+        .collect();
+    assert_eq!(changed.len(), 3, "{changed:?}");
+    assert!(changed[0].1.starts_with("EI = 26") && changed[0].1.ends_with("# N*m^2"));
+    // Again without --force: refused, the file untouched.
+    let o = run(&args(out.to_str().unwrap(), &[])
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A parameter the file does not write (a default): refused before anything is written.
+    let out2 = dir.path().join("u2.toml");
+    let o = run(&[
+        "update",
+        &example("gvt_wing.toml"),
+        "--test",
+        &example("gvt_wing_test.uff"),
+        "--parameter",
+        "segment.1.lift_slope",
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--parameter: segment.1.lift_slope: not a number given in the case"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out2.exists());
+}

@@ -4,6 +4,8 @@
 mod python_check;
 #[path = "correlation/synthetic.rs"]
 mod synthetic;
+#[path = "correlation/updating.rs"]
+mod updating;
 
 use std::path::{Path, PathBuf};
 

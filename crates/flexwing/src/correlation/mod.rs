@@ -23,6 +23,10 @@
 //! values), [`update`] (Levenberg–Marquardt model updating), [`case_edit`] (the updated values
 //! written into the case file's own text).
 
+pub mod case_edit;
+pub mod sensitivity;
+pub mod update;
+
 use faer::Mat;
 use serde::Serialize;
 
