@@ -190,6 +190,16 @@ pub struct Sensitivities {
 /// Modes and sensitivities at `p` for the modes `wanted` (0-based).
 pub fn sensitivities(case: &Case, p: &[f64], wanted: &[usize]) -> Result<Sensitivities, Error> {
     let model = case.model_at(p)?;
+    // The eigenvector expansion needs every eigenpair of the pencil: the penalty clamp's filter
+    // removes its artificial root modes, a typical section keeps 2 of its beam's modes.
+    if matches!(model.support, crate::model::Support::Penalty { .. }) || model.section.is_some() {
+        return Err(InputError::new(
+            if model.section.is_some() { "section" } else { "support.kind" },
+            "model updating needs the complete modal basis, which a penalty clamp (its artificial root modes are filtered) or a typical section (2 modes kept) does not give",
+        )
+        .hint("update the wing with support kind = \"clamped\" or \"springs\"")
+        .into());
+    }
     let s = assemble(&model);
     s.check_dense("model updating")?;
     let modes = modal::all_modes(&s)?;
