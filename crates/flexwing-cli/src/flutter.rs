@@ -421,6 +421,7 @@ pub fn run(mut a: Args, opts: &Options) -> Result<(), Error> {
         return print_boundary(&a, opts, &model.title, &boundary, (u_lo, u_hi));
     }
     let n = analysis.basis().len();
+    let work = flexwing::aero::pk::work();
     let result = opts.timed(
         &format!(
             "{} sweep, {} speeds x {n} branches",
@@ -429,6 +430,17 @@ pub fn run(mut a: Args, opts: &Options) -> Result<(), Error> {
         ),
         || analysis.run(),
     )?;
+    let work = flexwing::aero::pk::work() - work;
+    if opts.verbose && work.solves > 0 {
+        eprintln!(
+            "timing: pk work: {} root solves, {} Newton iterations ({:.2} per solve), {} eigen fallbacks, {} eigen solves",
+            work.solves,
+            work.newton_iterations,
+            work.newton_iterations as f64 / work.solves as f64,
+            work.eigen_fallbacks,
+            work.eigen_solves
+        );
+    }
     for w in result.sweep.warnings() {
         eprintln!("warning: {w}");
     }
@@ -544,6 +556,23 @@ fn check_controller_flags(a: &Args) -> Result<(), Error> {
                 "is not available with --controller (it describes the open-loop branches)",
             )
             .hint("--json holds both loops; --root-locus and --plot draw the closed loop")
+            .into());
+        }
+    }
+    // The closed loop is built on the plant the case's theory builds by default; a fit chosen
+    // here would give the open loop another plant than the closed one, and their comparison
+    // would mean nothing.
+    for (flag, given) in [
+        ("--rfa", a.rfa.is_some()),
+        ("--lags", a.lags.is_some()),
+        ("--k-max", a.k_max.is_some()),
+    ] {
+        if given {
+            return Err(InputError::new(
+                flag,
+                "is not available with --controller: both loops use the plant the case's theory builds by default",
+            )
+            .hint(format!("drop {flag}"))
             .into());
         }
     }

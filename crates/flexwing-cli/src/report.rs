@@ -647,7 +647,7 @@ fn control_section(
         t.push(vec![q.to_string(), v]);
     }
     page.para(&format!(
-        "LQG compensator designed at {} m/s on the state-space plant (Jones lags, {} states), as `flexwing control` does (docs/control.md), and closed on the full plant at every speed of the case's sweep ({} speeds {u0}–{u1} m/s, ρ = {} kg/m³). Margins at the actuator input, loop broken at {}: gain margins from the Nyquist crossings (P = {} open-loop unstable poles at the design speed), phase margin, balanced disk margin.",
+        "LQG compensator designed at {} m/s on the state-space plant the case's theory builds (Jones' lags per strip, or Roger's fit of the doublet-lattice table; {} states), as `flexwing control` does (docs/control.md), and closed on the full plant at every speed of the case's sweep ({} speeds {u0}–{u1} m/s, ρ = {} kg/m³). Margins at the actuator input, loop broken at {}: gain margins from the Nyquist crossings (P = {} open-loop unstable poles at the design speed), phase margin, balanced disk margin.",
         d.speed_m_s,
         d.plant_states,
         speeds.len(),

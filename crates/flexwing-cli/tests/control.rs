@@ -318,3 +318,37 @@ fn lossless_reduce_gives_the_same_loop_and_reduce_at_the_order_is_refused() {
         stderr(&o)
     );
 }
+
+/// `flutter --controller` compares the closed loop with the open loop on one plant, the one
+/// the case's theory builds: a fit chosen for the open loop only (`--rfa`, `--lags`,
+/// `--k-max`) is refused, naming the flag, instead of comparing two different plants.
+#[test]
+fn a_fit_for_the_open_loop_only_is_refused_with_a_controller() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = dir.path().join("K.json");
+    std::fs::write(
+        &k,
+        r#"{"a": [[-1.0]], "b": [[0.0, 0.0]], "c": [[0.0]], "d": [[0.0, 0.0]],
+            "inputs": ["tip_phi", "root_bending_moment"], "outputs": ["flap1_command"]}"#,
+    )
+    .unwrap();
+    for extra in [
+        &["--rfa", "karpel"][..],
+        &["--lags", "0.2,0.5"][..],
+        &["--k-max", "1.5"][..],
+    ] {
+        let g = goland();
+        let mut args = vec![
+            "flutter",
+            &g,
+            "--method",
+            "statespace",
+            "--controller",
+            k.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(extra[0]), "{}", stderr(&o));
+    }
+}

@@ -73,6 +73,26 @@ impl ClosedLoop {
     }
 }
 
+/// A plant's refusal of a channel, named as the closed loop's user sees it: the plant's inputs
+/// are the controller's outputs, its outputs the controller's inputs.
+pub(super) fn controller_channel_error(e: Error) -> Error {
+    match e {
+        Error::Input(mut i) if i.field == "inputs" || i.field == "outputs" => {
+            i.field = if i.field == "inputs" {
+                "controller.outputs"
+            } else {
+                "controller.inputs"
+            }
+            .into();
+            i.message = i
+                .message
+                .replace(" with `aerodynamics` roger", " in this case's plant");
+            Error::Input(i)
+        }
+        e => e,
+    }
+}
+
 fn controller_error(field: &str, message: String) -> Error {
     InputError::new(field, message)
         .hint("name the controller's inputs after plant outputs and its outputs after plant inputs (flexwing's labels, '.' or '_')")
@@ -562,7 +582,8 @@ impl LoopPlants {
             &super::plant::PlantAero::Default,
             inputs,
             outputs,
-        )?;
+        )
+        .map_err(controller_channel_error)?;
         let mut warnings = modes.warnings.clone();
         warnings.extend(family.rfa().and_then(super::plant::RfaSummary::warning));
         Ok(LoopPlants {

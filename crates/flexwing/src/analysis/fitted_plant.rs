@@ -439,6 +439,24 @@ impl PlantFamily {
                 outputs,
             }),
             PlantAero::Roger { lags, k_max } | PlantAero::Karpel { lags, k_max } => {
+                // A flap on a hinge spring is a degree of freedom with its own hinge-moment
+                // equation, which the fitted plant does not carry: held by a servo, or left
+                // out, it would be another wing than the case's.
+                if let Some(f) = model
+                    .flaps
+                    .iter()
+                    .position(|f| f.hinge_stiffness_n_m_rad.is_some())
+                {
+                    return Err(InputError::new(
+                        "flap.hinge_stiffness",
+                        format!(
+                            "flap {} has a hinge_stiffness: its angle is a degree of freedom whose hinge-moment equation the rational-function plant does not carry yet (the closed loop and the gust response build that plant for this case)",
+                            f + 1
+                        ),
+                    )
+                    .hint("p-k and k carry the hinge-spring flap (flutter --method pk) in open loop; or hold the flap on its servo (drop hinge_stiffness)")
+                    .into());
+                }
                 let method = match aero.resolved(model) {
                     PlantAero::Karpel { .. } => RfaMethod::Karpel,
                     _ => RfaMethod::Roger,

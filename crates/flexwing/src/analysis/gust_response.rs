@@ -629,7 +629,7 @@ pub fn simulate_closed_loop(
     let cv = c.viscous("the closed-loop gust response")?;
     // The plant the case's theory builds (Jones' strip plant, or the fit of the lattice's
     // table with its gust column), with the flap states a limited actuator clips.
-    let (plant, layout) = super::fitted_plant::PlantFamily::new(
+    let family = super::fitted_plant::PlantFamily::new(
         model,
         &s,
         &modes,
@@ -637,8 +637,10 @@ pub fn simulate_closed_loop(
         &super::plant::PlantAero::Default,
         inputs,
         outputs,
-    )?
-    .at_with_layout(speed, rho)?;
+    )
+    .map_err(closed_loop::controller_channel_error)?;
+    let fitted = family.rfa().is_some();
+    let (plant, layout) = family.at_with_layout(speed, rho)?;
     // The controller relabelled with the plant's spelling of the same channels (built in its
     // order): `tip.phi` is the plant's `21.phi.disp`.
     let mut k = controller.clone();
@@ -727,6 +729,15 @@ pub fn simulate_closed_loop(
                 100.0 * f.time_on_angle_limit,
                 100.0 * f.time_on_rate_limit
             ));
+            // Roger's fit takes the flap acceleration of its apparent-mass term (A₂) from the
+            // servo equation; clipping the flap's states leaves that term the servo's commanded
+            // acceleration while the flap sits on its stop.
+            if fitted {
+                warnings.push(format!(
+                    "{}: on its limits, the fitted (Roger) plant's apparent-mass term still sees the servo's commanded flap acceleration: the response while limited is approximate",
+                    f.flap
+                ));
+            }
         }
     }
     // A response still at its largest in the run's last tenth has not settled: above the

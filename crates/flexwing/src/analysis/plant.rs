@@ -52,7 +52,16 @@ impl PlantAero {
     /// [`PlantAero::Default`] made concrete for `model`; the others as they are.
     pub fn resolved(&self, model: &Model) -> PlantAero {
         match self {
-            PlantAero::Default if model.aero_theory.tabulated() => PlantAero::roger(),
+            // Roger's default fit, up to k = 2 or the table's end (as the state-space flutter
+            // method fits it): a fit past the table would sample an extrapolation.
+            PlantAero::Default if model.aero_theory.tabulated() => PlantAero::Roger {
+                lags: ROGER_DEFAULT_LAGS.to_vec(),
+                k_max: model
+                    .dlm
+                    .reduced_frequencies
+                    .last()
+                    .map_or(ROGER_DEFAULT_K_MAX, |&k| ROGER_DEFAULT_K_MAX.min(k)),
+            },
             PlantAero::Default => PlantAero::Jones,
             other => other.clone(),
         }

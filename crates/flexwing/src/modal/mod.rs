@@ -266,6 +266,9 @@ pub const MAX_BACKWARD_ERROR: f64 = 1e-10;
 /// (the lowest modes measure ~1e-16).
 pub const MAX_BACKWARD_ERROR_DENSE: f64 = 1e-8;
 
+/// Largest residual the dense path's highest modes are warned for rather than refused.
+const HIGH_MODE_MAX_RESIDUAL: f64 = 1e-5;
+
 /// Every pair either path returns is checked in the original pencil: a backward error
 /// ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) above [`MAX_BACKWARD_ERROR`] (Lanczos) or [`MAX_BACKWARD_ERROR_DENSE`]
 /// means the solve went wrong, not round-off: a failed analysis naming the mode, its residual
@@ -273,9 +276,6 @@ pub const MAX_BACKWARD_ERROR_DENSE: f64 = 1e-8;
 /// above √(λ_ref·λ_max) where `finish` takes the K Rayleigh quotient, whose shapes the
 /// flexibility reduction gets only to ε·λ/λ_ref (measured up to 3e-8 on 180-DoF complete
 /// solves); their ω is the Rayleigh quotient's, second order in the shape error.
-/// Largest residual the dense path's highest modes are warned for rather than refused.
-const HIGH_MODE_MAX_RESIDUAL: f64 = 1e-5;
-
 fn check_residuals(s: &Structure, modes: &mut Modes, path: SolverPath) -> Result<(), Error> {
     let (max, high) = match path {
         SolverPath::Dense => (

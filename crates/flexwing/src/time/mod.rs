@@ -215,8 +215,15 @@ fn discretize_blocks(
     };
     // The continuous system was finite: a non-finite discrete one is e^(A·dt) (or its input
     // integral) overflowing on a pole that grows over dt — the sample time's fault.
-    check_finite_system(&sd, "discretization")
-        .map_err(|_| expm_refused(expm::ExpmError::Overflow, dt))?;
+    check_finite_system(&sd, "discretization").map_err(|_| {
+        InputError::new(
+            "sample time",
+            format!(
+                "{dt:e} s is too long for this system: e^(A·dt) or its input integral overflows double precision"
+            ),
+        )
+        .hint("use a shorter sample time")
+    })?;
     Ok((sd, gamma2))
 }
 

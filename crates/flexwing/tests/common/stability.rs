@@ -1,5 +1,7 @@
 //! Shared by the stability property tests and the property fuzzer: a seeded RNG, zero-gain
 //! controllers of given poles, and the closed-loop onset with its growth-rate slope.
+// Each test binary that includes this module uses a part of it.
+#![allow(dead_code)]
 
 use faer::Mat;
 use flexwing::analysis::closed_loop::{ClosedLoopOptions, closed_loop_flutter};
