@@ -3,12 +3,12 @@
 //! **p-k** (Hassig 1971): for each branch and speed, iterate on ω until it matches the
 //! imaginary part of the chosen root p of
 //! `[p² I + p (Ĉ_s + A_I(ω)/ω) + Ω² + A_R(ω)] η = 0`, A = A_R + i A_I the aerodynamic operator at
-//! the current ω (|Δω| ≤ 1e-10 ω). Roots are followed from speed to speed by eigenvector
-//! continuity: each speed starts Newton's method on the root from the previous speed's root and
-//! eigenvector, with a full eigen solve and complex-MAC selection as the fallback, so branches
-//! keep their identity where frequencies cross, and an overdamped (real) root is followed down to
-//! divergence. Branches run in parallel (rayon). Damping ratio ζ = −Re p / |p|;
-//! **negative ζ = unstable**.
+//! the current ω = Im p. Roots are followed from speed to speed by eigenvector continuity: each
+//! speed starts Newton's method on the p-k condition (with dA/dω in its Jacobian) from the
+//! previous speed's root and eigenvector, with a full eigen solve and complex-MAC selection as
+//! the fallback, so branches keep their identity where frequencies cross, and an overdamped
+//! (real) root is followed down to divergence (the solver is in pk.rs). Branches run in
+//! parallel (rayon). Damping ratio ζ = −Re p / |p|; **negative ζ = unstable**.
 //!
 //! **k** (V-g): at each reduced frequency k, harmonic motion needs the artificial structural
 //! damping g of `(1 + i g) Ω² η = ω² (I − Â(k)) η` with A(iω) = ω² Â(k); g > 0 means unstable.
@@ -41,10 +41,6 @@ pub const MAX_BRACKET_ZETA_STEP: f64 = 0.02;
 /// A_I/ω term grows like ln k as ω → 0 and the p-k iteration has no fixed point, so such roots
 /// see the aerodynamics of a slow oscillation at |p|/100 instead.
 pub const MIN_AERO_OMEGA_FRACTION: f64 = 0.01;
-
-fn aero_omega(p: c64) -> f64 {
-    p.im.abs().max(MIN_AERO_OMEGA_FRACTION * p.norm()).max(1e-9)
-}
 
 /// One root followed across speed.
 #[derive(Debug, Clone)]
@@ -266,9 +262,6 @@ impl Finding {
         }
     }
 }
-
-/// One p-k branch: its table, flutter points, findings and root at every speed.
-type BranchSweep = (Branch, Vec<FlutterPoint>, Vec<Finding>, Vec<Root>);
 
 /// The box chord must be below this fraction of the wavelength of the flow's oscillation: MSC
 /// Nastran Aeroelastic Analysis User's Guide, doublet-lattice modelling guidelines ("the box
@@ -528,7 +521,7 @@ impl FlutterSweep {
         self.range_m_s = (u_lo, u_hi);
         self
     }
-    fn sort(&mut self) {
+    pub(super) fn sort(&mut self) {
         self.points
             .sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
     }
@@ -585,15 +578,15 @@ pub struct FlutterProblem {
 
 /// State of one root: frequency and eigenvector (displacement part).
 #[derive(Clone)]
-struct Root {
-    p: c64,
-    omega: f64,
-    zeta: f64,
-    vec: Vec<c64>,
+pub(super) struct Root {
+    pub(super) p: c64,
+    pub(super) omega: f64,
+    pub(super) zeta: f64,
+    pub(super) vec: Vec<c64>,
 }
 
 impl Root {
-    fn new(p: c64, vec: Vec<c64>) -> Root {
+    pub(super) fn new(p: c64, vec: Vec<c64>) -> Root {
         Root {
             p,
             omega: p.im,
@@ -603,14 +596,14 @@ impl Root {
     }
 }
 
-/// A sign change of ζ refined by [`FlutterProblem::refine`].
-enum Crossing {
+/// A sign change of ζ refined by the p-k bisection (pk.rs).
+pub(super) enum Crossing {
     Flutter { speed: f64, omega: f64 },
     RealRoot { speed: f64 },
     Unresolved(String),
 }
 
-fn mac(a: &[c64], b: &[c64]) -> f64 {
+pub(super) fn mac(a: &[c64], b: &[c64]) -> f64 {
     let ab: c64 = a.iter().zip(b).map(|(x, y)| x.conj() * y).sum();
     let aa: f64 = a.iter().map(|x| x.norm_sqr()).sum();
     let bb: f64 = b.iter().map(|x| x.norm_sqr()).sum();
@@ -684,141 +677,11 @@ impl FlutterProblem {
         Ok(self)
     }
 
-    fn n(&self) -> usize {
+    pub(super) fn n(&self) -> usize {
         self.basis.len()
     }
 
-    /// Roots p (Im p > 0) and their displacement eigenvectors of the p-k matrix at (U, ω).
-    fn pk_roots(&self, u: f64, omega: f64) -> Result<Vec<(c64, Vec<c64>)>, Error> {
-        let n = self.n();
-        let a = self.aero.try_evaluate(self.rho, u, omega)?;
-        let w = omega.max(1e-9);
-        let mut sys = Mat::<f64>::zeros(2 * n, 2 * n);
-        for i in 0..n {
-            sys[(i, n + i)] = 1.0;
-            for j in 0..n {
-                let kstr = if i == j {
-                    self.basis.omega_rad_s[i].powi(2)
-                } else {
-                    0.0
-                };
-                sys[(n + i, j)] = -(kstr + a[(i, j)].re);
-                sys[(n + i, n + j)] =
-                    -(self.damping[(i, j)] + a[(i, j)].im / w + self.g * kstr / w);
-            }
-        }
-        let evd = sys.eigen().map_err(|_| Error::NoConvergence {
-            what: "p-k eigenvalues".into(),
-        })?;
-        let (s, v) = (evd.S(), evd.U());
-        Ok((0..2 * n)
-            // Oscillatory roots (Im p > 0) and real roots (an overdamped branch, Im p = 0).
-            .filter(|&i| s[i].im > 0.0 || s[i].im.abs() <= 1e-12 * s[i].norm())
-            .map(|i| {
-                (
-                    c64::new(s[i].re, s[i].im.abs()),
-                    (0..n).map(|r| v[(r, i)]).collect(),
-                )
-            })
-            .collect())
-    }
-
-    /// Converges one branch at speed `u` from a previous root: Newton on the root itself (cheap,
-    /// and continuous by construction), falling back to the full eigen solve with MAC selection
-    /// when Newton fails or lands on a shape unlike the previous one.
-    fn pk_solve(&self, u: f64, prev: &Root) -> Result<Root, Error> {
-        if let Some(r) = self.pk_newton(u, prev)
-            && mac(&r.vec, &prev.vec) > 0.5
-        {
-            return Ok(r);
-        }
-        self.pk_solve_eigen(u, prev)
-    }
-
-    /// Newton's method on T(p) x = 0, cᴴx = 1 with
-    /// T(p) = p² I + p (Ĉ_s + A_I(ω)/ω + gΩ²/ω) + Ω² + A_R(ω), ω = |Im p| from the previous step
-    /// (see [`aero_omega`]; the p-k condition is met at convergence); |Δp| ≤ 1e-12 |p|, at most 60
-    /// steps.
-    fn pk_newton(&self, u: f64, prev: &Root) -> Option<Root> {
-        use faer::linalg::solvers::Solve;
-        let n = self.n();
-        let cnorm = prev.vec.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
-        let c: Vec<c64> = prev.vec.iter().map(|v| v / cnorm).collect();
-        let cx: c64 = c.iter().zip(&prev.vec).map(|(a, b)| a.conj() * b).sum();
-        let mut x: Vec<c64> = prev.vec.iter().map(|v| v / cx).collect();
-        let mut p = prev.p;
-        for _ in 0..60 {
-            let w = aero_omega(p);
-            let a = self.aero.try_evaluate(self.rho, u, w).ok()?;
-            let mut jac = Mat::<c64>::zeros(n + 1, n + 1);
-            let mut rhs = Mat::<c64>::zeros(n + 1, 1);
-            for i in 0..n {
-                let mut tx = c64::new(0.0, 0.0);
-                let mut dtx = c64::new(0.0, 0.0);
-                for j in 0..n {
-                    let kstr = if i == j {
-                        self.basis.omega_rad_s[i].powi(2)
-                    } else {
-                        0.0
-                    };
-                    let b = self.damping[(i, j)] + a[(i, j)].im / w + self.g * kstr / w;
-                    let mut t = p * b + kstr + a[(i, j)].re;
-                    let mut dt = c64::new(b, 0.0);
-                    if i == j {
-                        t += p * p;
-                        dt += 2.0 * p;
-                    }
-                    jac[(i, j)] = t;
-                    tx += t * x[j];
-                    dtx += dt * x[j];
-                }
-                jac[(i, n)] = dtx;
-                jac[(n, i)] = c[i].conj();
-                rhs[(i, 0)] = -tx;
-            }
-            let cx: c64 = c.iter().zip(&x).map(|(a, b)| a.conj() * b).sum();
-            rhs[(n, 0)] = c64::new(1.0, 0.0) - cx;
-            let d = jac.partial_piv_lu().solve(&rhs);
-            let dp = d[(n, 0)];
-            if !(dp.re.is_finite() && dp.im.is_finite()) {
-                return None;
-            }
-            for (xi, i) in x.iter_mut().zip(0..n) {
-                *xi += d[(i, 0)];
-            }
-            p += dp;
-            if dp.norm() <= 1e-12 * p.norm() {
-                let p = c64::new(p.re, p.im.abs());
-                return Some(Root::new(p, x));
-            }
-        }
-        None
-    }
-
-    /// The full eigen solve of the p-k matrix, iterated on ω, choosing the root by MAC.
-    fn pk_solve_eigen(&self, u: f64, prev: &Root) -> Result<Root, Error> {
-        let mut omega = aero_omega(prev.p);
-        let mut best = prev.clone();
-        for _ in 0..100 {
-            let roots = self.pk_roots(u, omega)?;
-            let Some((p, vec)) = roots.into_iter().max_by(|a, b| {
-                let sa = mac(&a.1, &prev.vec) - 1e-3 * ((a.0.im - omega) / omega.max(1.0)).abs();
-                let sb = mac(&b.1, &prev.vec) - 1e-3 * ((b.0.im - omega) / omega.max(1.0)).abs();
-                sa.total_cmp(&sb)
-            }) else {
-                break;
-            };
-            best = Root::new(p, vec);
-            let w = aero_omega(p);
-            if (w - omega).abs() <= 1e-10 * omega {
-                return Ok(best);
-            }
-            omega = w;
-        }
-        Ok(best)
-    }
-
-    fn empty_branch(&self, mode: usize) -> Branch {
+    pub(super) fn empty_branch(&self, mode: usize) -> Branch {
         let label = self.basis.labels[mode].clone();
         Branch {
             mode,
@@ -830,7 +693,7 @@ impl FlutterProblem {
         }
     }
 
-    fn start(&self, mode: usize) -> Root {
+    pub(super) fn start(&self, mode: usize) -> Root {
         let n = self.n();
         let w = self.basis.omega_rad_s[mode];
         let vec = (0..n)
@@ -843,287 +706,6 @@ impl FlutterProblem {
             vec,
         }
     }
-
-    /// p-k sweep over `speeds` (ascending) for every mode branch. Every sign change of a
-    /// branch's ζ between neighbouring speeds is refined to `tol_m_s` by bisection, the root
-    /// re-tracked from the stable side at each trial speed (never interpolated across a jump):
-    /// onsets on an oscillatory root are flutter points, the others are [`Finding`]s, as are
-    /// branches unstable at the lowest speed and crossings the re-tracking cannot follow.
-    pub fn pk(&self, speeds: &[f64], tol_m_s: f64) -> Result<FlutterSweep, Error> {
-        use rayon::prelude::*;
-        let per_branch: Vec<BranchSweep> = (0..self.n())
-            .into_par_iter()
-            .map(|mode| self.pk_branch(mode, speeds, tol_m_s))
-            .collect::<Result<_, _>>()?;
-        let mut out = FlutterSweep {
-            branches: Vec::with_capacity(per_branch.len()),
-            points: Vec::new(),
-            findings: Vec::new(),
-            range_m_s: (
-                speeds.first().copied().unwrap_or(0.0),
-                speeds.last().copied().unwrap_or(0.0),
-            ),
-        };
-        let mut roots = Vec::with_capacity(per_branch.len());
-        for (b, p, f, r) in per_branch {
-            out.branches.push(b);
-            out.points.extend(p);
-            out.findings.extend(f);
-            roots.push(r);
-        }
-        // Two branches on one root: p-k converged both to the same eigenvalue (a lost branch).
-        // Flagged for both, at the first speed it happens, unless a branch is flagged already.
-        for i in 0..roots.len() {
-            for j in i + 1..roots.len() {
-                let shared = (0..speeds.len()).find(|&k| {
-                    let (a, b) = (&roots[i][k], &roots[j][k]);
-                    (a.p - b.p).norm() <= 1e-6 * a.p.norm().max(b.p.norm())
-                        && mac(&a.vec, &b.vec) >= TRACK_MIN_MAC
-                });
-                if let Some(k) = shared {
-                    for (me, other) in [(i, j), (j, i)] {
-                        let flagged = out.findings.iter().any(
-                            |f| matches!(f, Finding::TrackingLost { branch, .. } if *branch == me),
-                        );
-                        if !flagged {
-                            out.findings.push(Finding::TrackingLost {
-                                branch: me,
-                                label: out.branches[me].label.clone(),
-                                speed_m_s: speeds[k],
-                                reason: format!(
-                                    "it converged to the same root as branch {} ({})",
-                                    other + 1,
-                                    out.branches[other].label
-                                ),
-                            });
-                        }
-                    }
-                }
-            }
-        }
-        out.sort();
-        Ok(out)
-    }
-
-    /// Whether `b` continues `a` on one branch (see [`TRACK_MIN_MAC`]); `scale` is the
-    /// branch's structural ω.
-    fn continuous(a: &Root, b: &Root, scale: f64) -> bool {
-        let size = a.p.norm().max(b.p.norm()).max(0.01 * scale);
-        mac(&a.vec, &b.vec) >= TRACK_MIN_MAC && (b.p - a.p).norm() <= TRACK_MAX_DP * size
-    }
-
-    /// Follows the root `from` at speed `u0` continuously to speed `u1` (either direction),
-    /// halving the step where a step is not continuous; `None` when the step falls below
-    /// 1e-6 of the interval or after [`MAX_TRACK_SOLVES`] solves (the root cannot be followed).
-    fn track(&self, mode: usize, u0: f64, from: &Root, u1: f64) -> Result<Option<Root>, Error> {
-        let scale = self.basis.omega_rad_s[mode];
-        let span = u1 - u0;
-        let (mut u, mut r) = (u0, from.clone());
-        let mut step = span;
-        let mut solves = 0;
-        while u != u1 {
-            solves += 1;
-            if solves > MAX_TRACK_SOLVES {
-                return Ok(None);
-            }
-            let target = if (u1 - u).abs() <= step.abs() * (1.0 + 1e-12) {
-                u1
-            } else {
-                u + step
-            };
-            let cand = self.pk_solve(target, &r)?;
-            if Self::continuous(&r, &cand, scale) {
-                u = target;
-                r = cand;
-                step *= 2.0;
-            } else {
-                step *= 0.5;
-                if step.abs() < 1e-6 * span.abs() {
-                    return Ok(None);
-                }
-            }
-        }
-        Ok(Some(r))
-    }
-
-    /// One branch of the p-k sweep, from structural mode `mode`, with its flutter crossings and
-    /// its root at every speed.
-    fn pk_branch(&self, mode: usize, speeds: &[f64], tol_m_s: f64) -> Result<BranchSweep, Error> {
-        let mut b = self.empty_branch(mode);
-        let mut roots: Vec<Root> = Vec::with_capacity(speeds.len());
-        let mut prev = self.start(mode);
-        let mut prev_u = 0.0;
-        let mut findings = Vec::new();
-        let scale = self.basis.omega_rad_s[mode];
-        // A sweep that starts at speed: follow the structural mode continuously from 5 % of the
-        // lowest speed, so the branch at the lowest speed is this mode's root.
-        // A tabulated operator (the doublet lattice) starts no lower than where the mode's
-        // structural k = ω b_ref/U is 80 % of the table's top (it has no values above).
-        let ua = speeds.first().map(|&u0| match self.aero.k_range() {
-            None => 0.05 * u0,
-            Some((_, k_max)) => (0.05 * u0)
-                .max(1.25 * scale * self.aero.b_ref_m() / k_max)
-                .min(u0),
-        });
-        if let (Some(&u0), Some(ua)) = (speeds.first(), ua)
-            && ua < u0
-        {
-            let ra = self.pk_solve(ua, &prev)?;
-            // Where it cannot be followed (a complex pair turning into two real roots) the
-            // structural start is kept; a branch that lands on another branch's root is flagged
-            // by `pk` (TrackingLost).
-            if let Some(r) = self.track(mode, ua, &ra, u0)? {
-                prev = r;
-                prev_u = u0;
-            }
-        }
-        // The root two speeds back, for a linear extrapolation of the starting guess.
-        let mut before: Option<(f64, c64)> = None;
-        for &u in speeds {
-            let mut guess = prev.clone();
-            if let Some((u0, p0)) = before
-                && prev_u != u0
-            {
-                guess.p = prev.p + (prev.p - p0) * ((u - prev_u) / (prev_u - u0));
-            }
-            let root = if u == prev_u {
-                prev.clone()
-            } else {
-                let cand = self.pk_solve(u, &guess)?;
-                // A step that jumps (low MAC or a large move of p) is re-tracked in smaller
-                // steps; where even that fails (a pair meeting the real axis ends the branch),
-                // the solve is kept and a landing on another branch's root is flagged by `pk`.
-                if prev_u == 0.0 || Self::continuous(&prev, &cand, scale) {
-                    cand
-                } else {
-                    self.track(mode, prev_u, &prev, u)?.unwrap_or(cand)
-                }
-            };
-            before = Some((prev_u, prev.p));
-            b.speed_m_s.push(u);
-            b.omega_rad_s.push(root.omega);
-            b.damping.push(root.zeta);
-            b.k.push(root.omega * self.aero.b_ref_m() / u);
-            roots.push(root.clone());
-            prev = root;
-            prev_u = u;
-        }
-        let mut points = Vec::new();
-        if let Some(r) = roots.first()
-            && r.zeta < 0.0
-        {
-            findings.push(Finding::UnstableAtLowest {
-                branch: mode,
-                label: b.label.clone(),
-                speed_m_s: speeds[0],
-                damping: r.zeta,
-                omega_rad_s: r.omega.abs(),
-                crossing_m_s: None,
-            });
-        }
-        for i in 1..roots.len() {
-            let (z0, z1) = (roots[i - 1].zeta, roots[i].zeta);
-            let onset = z0 >= 0.0 && z1 < 0.0;
-            let recovery = z0 < 0.0 && z1 >= 0.0;
-            if !(onset || recovery) {
-                continue;
-            }
-            // Bisection from the stable side.
-            let (s, u) = if onset { (i - 1, i) } else { (i, i - 1) };
-            match self.refine(mode, speeds[s], &roots[s], speeds[u], tol_m_s)? {
-                Crossing::Flutter { speed, omega } => {
-                    if onset {
-                        points.push(FlutterPoint {
-                            speed_m_s: speed,
-                            omega_rad_s: omega,
-                            k: omega * self.aero.b_ref_m() / speed,
-                            branch: mode,
-                            label: b.label.clone(),
-                        });
-                    } else {
-                        findings.push(Finding::Restabilises {
-                            branch: mode,
-                            label: b.label.clone(),
-                            speed_m_s: speed,
-                            omega_rad_s: omega,
-                        });
-                    }
-                }
-                Crossing::RealRoot { speed } => findings.push(Finding::RealRootCrossing {
-                    branch: mode,
-                    label: b.label.clone(),
-                    speed_m_s: speed,
-                }),
-                Crossing::Unresolved(reason) => findings.push(Finding::Unresolved {
-                    branch: mode,
-                    label: b.label.clone(),
-                    stable_m_s: speeds[s],
-                    unstable_m_s: speeds[u],
-                    reason,
-                }),
-            }
-        }
-        Ok((b, points, findings, roots))
-    }
-
-    /// Bisection on speed between a stable speed `us` (root `at_s`) and an unstable speed `uu`
-    /// (either order), each trial root re-tracked from the current stable-side root.
-    fn refine(
-        &self,
-        mode: usize,
-        mut us: f64,
-        at_s: &Root,
-        mut uu: f64,
-        tol: f64,
-    ) -> Result<Crossing, Error> {
-        let mut rs = at_s.clone();
-        let Some(mut ru) = self.track(mode, us, &rs, uu)? else {
-            return Ok(Crossing::Unresolved(format!(
-                "the root stable at {us} m/s cannot be followed continuously to {uu} m/s"
-            )));
-        };
-        if ru.zeta >= 0.0 {
-            return Ok(Crossing::Unresolved(format!(
-                "the root stable at {us} m/s stays stable when re-tracked to {uu} m/s \
-                 (ζ = {:.4}, {:.3} rad/s); the sweep jumped to another root there",
-                ru.zeta, ru.omega
-            )));
-        }
-        while (uu - us).abs() > tol {
-            let mid = 0.5 * (us + uu);
-            let Some(r) = self.track(mode, us, &rs, mid)? else {
-                return Ok(Crossing::Unresolved(format!(
-                    "the root cannot be followed continuously from {us} to {mid} m/s"
-                )));
-            };
-            if r.zeta >= 0.0 {
-                us = mid;
-                rs = r;
-            } else {
-                uu = mid;
-                ru = r;
-            }
-        }
-        let real = |r: &Root| r.p.im.abs() <= 1e-6 * r.p.norm();
-        if real(&rs) && real(&ru) {
-            return Ok(Crossing::RealRoot {
-                speed: 0.5 * (us + uu),
-            });
-        }
-        let (z0, z1) = (rs.zeta, ru.zeta);
-        if z0 - z1 > MAX_BRACKET_ZETA_STEP {
-            return Ok(Crossing::Unresolved(format!(
-                "ζ jumps from {z0:.4} to {z1:.4} between {us:.4} and {uu:.4} m/s"
-            )));
-        }
-        // Linear interpolation of ζ = 0 inside the final bracket.
-        let f = if z0 != z1 { z0 / (z0 - z1) } else { 0.5 };
-        Ok(Crossing::Flutter {
-            speed: us + f * (uu - us),
-            omega: rs.omega + f * (ru.omega - rs.omega),
-        })
-    }
-
     /// g and ω of every root of the V-g problem at reduced frequency k.
     fn k_roots(&self, k: f64) -> Result<Vec<(f64, f64, Vec<c64>)>, Error> {
         let n = self.n();

@@ -10,6 +10,7 @@ pub mod flap;
 pub mod flap_dof;
 pub mod flutter;
 pub mod operator;
+pub mod pk;
 pub mod rfa;
 pub mod rfa_ms;
 pub mod strip;

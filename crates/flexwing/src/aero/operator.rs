@@ -40,6 +40,38 @@ pub trait AeroOperator: Send + Sync {
     ) -> Result<Mat<c64>, crate::error::Error> {
         Ok(self.evaluate(rho_kg_m3, speed_m_s, omega_rad_s))
     }
+    /// A(iω) and its slope dA/dω at fixed ρ and U: the p-k solver's Newton Jacobian needs it,
+    /// since ω = Im p moves with the root (without it Newton converges only linearly, at the
+    /// rate |∂p/∂ω|, which approaches 1 where a pair of roots meets the real axis). The
+    /// default is the central difference (A(ω + h) − A(ω − h))/2h with h = 1e-5 ω (truncation
+    /// h²|A‴|/6 and round-off ε|A|/h both ~1e-10 of the slope for an operator smooth on the
+    /// scale of ω), one-sided where one neighbour has no value (the end of a table): the slope
+    /// only sets how fast Newton converges, never the root it converges to. Theories with an
+    /// analytic slope override it (strip theory: dC/dk in closed form; the doublet lattice:
+    /// the derivative of its spline in k).
+    fn try_evaluate_with_slope(
+        &self,
+        rho_kg_m3: f64,
+        speed_m_s: f64,
+        omega_rad_s: f64,
+    ) -> Result<(Mat<c64>, Mat<c64>), crate::error::Error> {
+        let a = self.try_evaluate(rho_kg_m3, speed_m_s, omega_rad_s)?;
+        let h = 1e-5 * omega_rad_s.abs().max(1e-6);
+        let hi = self
+            .try_evaluate(rho_kg_m3, speed_m_s, omega_rad_s + h)
+            .ok();
+        let lo = self
+            .try_evaluate(rho_kg_m3, speed_m_s, omega_rad_s - h)
+            .ok();
+        let (x1, x0, dw) = match (hi, lo) {
+            (Some(x1), Some(x0)) => (x1, x0, 2.0 * h),
+            (Some(x1), None) => (x1, a.clone(), h),
+            (None, Some(x0)) => (a.clone(), x0, h),
+            (None, None) => return Ok((a.clone(), Mat::zeros(a.nrows(), a.ncols()))),
+        };
+        let slope = Mat::from_fn(a.nrows(), a.ncols(), |i, j| (x1[(i, j)] - x0[(i, j)]) / dw);
+        Ok((a, slope))
+    }
     /// The reduced frequencies the operator is defined on, when it is tabulated (the doublet
     /// lattice); `None` for every k (strip theory).
     fn k_range(&self) -> Option<(f64, f64)> {
@@ -55,3 +87,56 @@ pub trait AeroOperator: Send + Sync {
 /// Largest flight Mach number of the subsonic theories (the doublet lattice's kernel is subsonic;
 /// strip theory is incompressible and says so for M > 0).
 pub const MAX_MACH: f64 = 0.95;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A(ω) = ω³ B on ω ≤ 2 (a table ending there): the default slope is 3ω² B to the central
+    /// difference's h² = 1e-10 ω², and one-sided at the end (error 3ωh = 3e-5 ω² there).
+    struct Cubic;
+    impl AeroOperator for Cubic {
+        fn theory_name(&self) -> String {
+            "cubic".into()
+        }
+        fn dim(&self) -> usize {
+            2
+        }
+        fn b_ref_m(&self) -> f64 {
+            1.0
+        }
+        fn mach(&self) -> f64 {
+            0.0
+        }
+        fn evaluate(&self, _: f64, _: f64, w: f64) -> Mat<c64> {
+            Mat::from_fn(2, 2, |i, j| {
+                c64::new(w.powi(3) * (1 + i) as f64, j as f64 * w.powi(3))
+            })
+        }
+        fn try_evaluate(&self, r: f64, u: f64, w: f64) -> Result<Mat<c64>, crate::error::Error> {
+            if w > 2.0 {
+                return Err(crate::error::Error::input("k", "outside the table"));
+            }
+            Ok(self.evaluate(r, u, w))
+        }
+    }
+
+    #[test]
+    fn default_slope_is_a_difference_one_sided_at_the_end() {
+        for (w, tol) in [(0.5, 1e-8), (1.3, 1e-8), (2.0, 1e-4)] {
+            let (a, d) = Cubic.try_evaluate_with_slope(1.0, 1.0, w).unwrap();
+            let exact = Cubic.evaluate(1.0, 1.0, w);
+            for i in 0..2 {
+                for j in 0..2 {
+                    assert_eq!(a[(i, j)], exact[(i, j)]);
+                    let want = exact[(i, j)] * (3.0 / w);
+                    let err = (d[(i, j)] - want).norm() / want.norm().max(1e-300);
+                    assert!(
+                        err < tol || want.norm() == 0.0,
+                        "ω {w} [{i},{j}]: {err:.1e}"
+                    );
+                }
+            }
+        }
+    }
+}

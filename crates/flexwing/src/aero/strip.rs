@@ -16,7 +16,7 @@
 
 use faer::{Mat, MatRef, c64};
 
-use super::theodorsen::{Theory, theodorsen};
+use super::theodorsen::{Theory, theodorsen_with_slope};
 use crate::assembly::Structure;
 use crate::element::{self, Mat6};
 use crate::model::{Model, StripAero};
@@ -158,6 +158,28 @@ impl AeroModel {
         out
     }
 
+    /// [`Self::evaluate`] and dA/dω at fixed ρ and U (see [`strip_coefficients_with_slope`]).
+    pub fn evaluate_with_slope(&self, rho: f64, u: f64, omega: f64) -> (Mat<c64>, Mat<c64>) {
+        let r = self.dim();
+        let mut out = Mat::<c64>::zeros(r, r);
+        let mut slope = Mat::<c64>::zeros(r, r);
+        for seg in &self.segments {
+            let (coef, dcoef) =
+                strip_coefficients_with_slope(&seg.aero, rho, u, omega, self.theory);
+            for blk in 0..BLOCKS {
+                let p = &seg.patterns[blk];
+                let (c, dc) = (coef[blk], dcoef[blk]);
+                for j in 0..r {
+                    for i in 0..r {
+                        out[(i, j)] += c * p[(i, j)];
+                        slope[(i, j)] += dc * p[(i, j)];
+                    }
+                }
+            }
+        }
+        (out, slope)
+    }
+
     /// ω-independent part per ρU² at k = 0 (C = 1): the static aerodynamic stiffness K̂.
     pub fn static_stiffness_per_rho_u2(&self) -> Mat<f64> {
         let a = self.evaluate(1.0, 1.0, 0.0);
@@ -182,6 +204,14 @@ impl super::operator::AeroOperator for AeroModel {
     }
     fn evaluate(&self, rho_kg_m3: f64, speed_m_s: f64, omega_rad_s: f64) -> Mat<c64> {
         AeroModel::evaluate(self, rho_kg_m3, speed_m_s, omega_rad_s)
+    }
+    fn try_evaluate_with_slope(
+        &self,
+        rho_kg_m3: f64,
+        speed_m_s: f64,
+        omega_rad_s: f64,
+    ) -> Result<(Mat<c64>, Mat<c64>), crate::error::Error> {
+        Ok(self.evaluate_with_slope(rho_kg_m3, speed_m_s, omega_rad_s))
     }
     fn static_stiffness_per_rho_u2(&self) -> Mat<f64> {
         AeroModel::static_stiffness_per_rho_u2(self)
@@ -220,6 +250,25 @@ pub(crate) fn element_blocks(l: f64) -> [Mat6; BLOCKS] {
 
 /// The 2×2 strip operator A(iω) per unit span as [vv, vφ, φv, φφ].
 pub fn strip_coefficients(s: &StripAero, rho: f64, u: f64, omega: f64, theory: Theory) -> [c64; 4] {
+    strip_coefficients_with_slope(s, rho, u, omega, theory).0
+}
+
+/// [`strip_coefficients`] and their derivatives with respect to ω at fixed ρ and U. With
+/// A = ρ(−ω²M_a + iωU C_a(C) + U²K_a(C)), C_a and K_a affine in C = C(k), k = ωb/U:
+///
+/// ```text
+/// dA/dω = ρ(−2ωM_a + iU C_a + iωU ∂C_a/∂C · C′ + U² ∂K_a/∂C · C′),   C′ = dC/dk · b/U
+/// ```
+///
+/// (dC/dk in closed form, [`super::theodorsen::theodorsen_with_slope`]; C′ = 0 for the
+/// quasi-steady and steady theories and at U = 0, where C is the constant 1/2).
+pub fn strip_coefficients_with_slope(
+    s: &StripAero,
+    rho: f64,
+    u: f64,
+    omega: f64,
+    theory: Theory,
+) -> ([c64; 4], [c64; 4]) {
     let (b, a, a0) = (s.semichord_m(), s.a(), s.lift_slope);
     let pi = std::f64::consts::PI;
     let k = if u > 0.0 {
@@ -227,10 +276,14 @@ pub fn strip_coefficients(s: &StripAero, rho: f64, u: f64, omega: f64, theory: T
     } else {
         f64::INFINITY
     };
-    let c = match theory {
-        Theory::Unsteady if k.is_finite() => theodorsen(k),
-        Theory::Unsteady => c64::new(0.5, 0.0),
-        _ => c64::new(1.0, 0.0),
+    let zero = c64::new(0.0, 0.0);
+    let (c, dc_domega) = match theory {
+        Theory::Unsteady if k.is_finite() => {
+            let (c, dc_dk) = theodorsen_with_slope(k);
+            (c, dc_dk * (b / u))
+        }
+        Theory::Unsteady => (c64::new(0.5, 0.0), zero),
+        _ => (c64::new(1.0, 0.0), zero),
     };
     let iw = c64::new(0.0, omega);
     let w2 = omega * omega;
@@ -247,19 +300,74 @@ pub fn strip_coefficients(s: &StripAero, rho: f64, u: f64, omega: f64, theory: T
         ),
     };
     let rate = if theory == Theory::Steady { 0.0 } else { 1.0 };
-    let ca = [
-        c * (a0 * b) * rate,
-        -(c * (a0 * b * b * (0.5 - a)) + apparent * pi * b * b) * rate,
-        c * (a0 * b * b * (a + 0.5)) * rate,
-        (c64::new(apparent * pi * b.powi(3) * (0.5 - a), 0.0)
-            - c * (a0 * b.powi(3) * (a + 0.5) * (0.5 - a)))
-            * rate,
+    // The circulatory parts of C_a and K_a, proportional to C (here for a given C).
+    let circulatory = |c: c64| -> ([c64; 4], [c64; 4]) {
+        (
+            [
+                c * (a0 * b) * rate,
+                -(c * (a0 * b * b * (0.5 - a))) * rate,
+                c * (a0 * b * b * (a + 0.5)) * rate,
+                -(c * (a0 * b.powi(3) * (a + 0.5) * (0.5 - a))) * rate,
+            ],
+            [zero, -c * (a0 * b), zero, -c * (a0 * b * b * (a + 0.5))],
+        )
+    };
+    // The apparent-mass (non-circulatory) damping of C_a, independent of C.
+    let apparent_ca = [
+        0.0,
+        -apparent * pi * b * b * rate,
+        0.0,
+        apparent * pi * b.powi(3) * (0.5 - a) * rate,
     ];
-    let ka = [
-        c64::new(0.0, 0.0),
-        -c * (a0 * b),
-        c64::new(0.0, 0.0),
-        -c * (a0 * b * b * (a + 0.5)),
-    ];
-    std::array::from_fn(|i| rho * (c64::new(-w2 * ma[i], 0.0) + iw * ca[i] * u + ka[i] * (u * u)))
+    let (cc, ka) = circulatory(c);
+    let ca: [c64; 4] = std::array::from_fn(|i| cc[i] + apparent_ca[i]);
+    let (dca, dka) = circulatory(dc_domega);
+    let value = std::array::from_fn(|i| {
+        rho * (c64::new(-w2 * ma[i], 0.0) + iw * ca[i] * u + ka[i] * (u * u))
+    });
+    let slope = std::array::from_fn(|i| {
+        rho * (c64::new(-2.0 * omega * ma[i], 0.0)
+            + c64::new(0.0, u) * ca[i]
+            + iw * dca[i] * u
+            + dka[i] * (u * u))
+    });
+    (value, slope)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// dA/dω of every theory against a central difference of A (step 1e-6 ω: truncation
+    /// ~1e-12 ω²|A‴|, round-off ~1e-10 of |A|/ω), at reduced frequencies 0.01 to 3 and at U = 0.
+    #[test]
+    fn slope_matches_central_difference() {
+        let s = StripAero {
+            chord_m: 1.8288,
+            elastic_axis: 0.33,
+            lift_slope: 2.0 * std::f64::consts::PI,
+        };
+        for theory in [Theory::Unsteady, Theory::QuasiSteady, Theory::Steady] {
+            for (u, omega) in [(100.0, 1.1), (100.0, 50.0), (30.0, 98.0), (0.0, 40.0)] {
+                let h = 1e-6 * omega;
+                let (_, slope) = strip_coefficients_with_slope(&s, 1.225, u, omega, theory);
+                let hi = strip_coefficients(&s, 1.225, u, omega + h, theory);
+                let lo = strip_coefficients(&s, 1.225, u, omega - h, theory);
+                let scale = strip_coefficients(&s, 1.225, u, omega, theory)
+                    .iter()
+                    .fold(0.0_f64, |m, c| m.max(c.norm()))
+                    / omega
+                    + 1e-300;
+                for i in 0..4 {
+                    let fd = (hi[i] - lo[i]) / (2.0 * h);
+                    let err = (fd - slope[i]).norm() / scale;
+                    assert!(
+                        err < 1e-7,
+                        "{theory:?} U {u} ω {omega} [{i}]: {} vs {fd}",
+                        slope[i]
+                    );
+                }
+            }
+        }
+    }
 }

@@ -123,6 +123,32 @@ impl DlmTable {
         Ok(self.clamped(k))
     }
 
+    /// dQ_hh/dk of the spline at k (clamped to the table like [`Self::clamped`]): with
+    /// b = (k − k_i)/h, a = 1 − b, the derivative of
+    /// a y_i + b y_{i+1} + (a³ − a)h²/6 M_i + (b³ − b)h²/6 M_{i+1} is
+    /// (y_{i+1} − y_i)/h + ((3b² − 1) M_{i+1} − (3a² − 1) M_i) h/6 (Press et al., Numerical
+    /// Recipes, eq. 3.3.5): exact for the interpolant the solvers use.
+    fn slope_clamped(&self, k: f64) -> Mat<c64> {
+        let n = self.k.len();
+        let (rows, cols) = (self.qhh[0].nrows(), self.qhh[0].ncols());
+        if n == 1 {
+            return Mat::zeros(rows, cols);
+        }
+        let k = k.clamp(self.k[0], self.k[n - 1]);
+        let i = self.k.partition_point(|&x| x <= k).clamp(1, n - 1) - 1;
+        let h = self.k[i + 1] - self.k[i];
+        let b = (k - self.k[i]) / h;
+        let a = 1.0 - b;
+        let (ca, cb) = (
+            -(3.0 * a * a - 1.0) * h / 6.0,
+            (3.0 * b * b - 1.0) * h / 6.0,
+        );
+        let (y0, y1, m0, m1) = (&self.qhh[i], &self.qhh[i + 1], &self.m2[i], &self.m2[i + 1]);
+        Mat::from_fn(rows, cols, |r, s| {
+            (y1[(r, s)] - y0[(r, s)]) / h + m0[(r, s)] * ca + m1[(r, s)] * cb
+        })
+    }
+
     fn clamped(&self, k: f64) -> Mat<c64> {
         let n = self.k.len();
         if n == 1 {
@@ -464,6 +490,23 @@ impl AeroOperator for DlmOperator {
         let q = self.qhh_clamped(self.k_of(speed_m_s, omega_rad_s));
         self.operator(rho_kg_m3, speed_m_s, &q)
     }
+    /// −q Q_hh(k) and its slope −q dQ_hh/dk · b_ref/U (k = ω b_ref/U), from the spline.
+    fn try_evaluate_with_slope(
+        &self,
+        rho_kg_m3: f64,
+        speed_m_s: f64,
+        omega_rad_s: f64,
+    ) -> Result<(Mat<c64>, Mat<c64>), Error> {
+        let k = self.k_of(speed_m_s, omega_rad_s);
+        let q = self.table.at(k)?;
+        let dq = self.table.slope_clamped(k);
+        let dk_domega = self.b_ref_m / speed_m_s;
+        let slope = Mat::from_fn(dq.nrows(), dq.ncols(), |i, j| dq[(i, j)] * dk_domega);
+        Ok((
+            self.operator(rho_kg_m3, speed_m_s, &q),
+            self.operator(rho_kg_m3, speed_m_s, &slope),
+        ))
+    }
     fn k_range(&self) -> Option<(f64, f64)> {
         let k = &self.table.k;
         Some((k[0], k[k.len() - 1]))
@@ -473,5 +516,43 @@ impl AeroOperator for DlmOperator {
         let q = &self.table.qhh[0];
         let r = self.basis_dim;
         Mat::from_fn(r, r, |i, j| -0.5 * q[(i, j)].re)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The spline's dQ/dk against a central difference of the spline itself (inside intervals
+    /// and at the table's ends), on a table of Theodorsen-like entries.
+    #[test]
+    fn spline_slope_is_the_derivative_of_the_spline() {
+        let ks = vec![0.0, 0.05, 0.1, 0.3, 0.6, 1.0, 2.0];
+        let f = |k: f64, r: usize, s: usize| {
+            let c = crate::aero::theodorsen(k);
+            c * (1.0 + r as f64) + c64::new(k * k * s as f64, -k)
+        };
+        let qhh = ks
+            .iter()
+            .map(|&k| Mat::from_fn(2, 3, |r, s| f(k, r, s)))
+            .collect();
+        let t = DlmTable::new(ks, qhh);
+        for k in [0.0_f64, 0.02, 0.07, 0.2, 0.45, 0.99, 1.5, 2.0] {
+            let h = 1e-6_f64;
+            let (lo, hi) = ((k - h).max(0.0), (k + h).min(2.0));
+            let (a, b) = (t.clamped(lo), t.clamped(hi));
+            let d = t.slope_clamped(k);
+            for r in 0..2 {
+                for s in 0..3 {
+                    let fd = (b[(r, s)] - a[(r, s)]) / (hi - lo);
+                    // One-sided at the ends: error h·|Q″|/2 (natural spline: Q″ = 0 there).
+                    assert!(
+                        (fd - d[(r, s)]).norm() < 1e-6 * (1.0 + d[(r, s)].norm()),
+                        "k = {k} [{r},{s}]: {} vs {fd}",
+                        d[(r, s)]
+                    );
+                }
+            }
+        }
     }
 }
