@@ -629,16 +629,7 @@ pub fn simulate_closed_loop(
     let cv = c.viscous("the closed-loop gust response")?;
     // The plant the case's theory builds (Jones' strip plant, or the fit of the lattice's
     // table with its gust column), with the flap states a limited actuator clips.
-    let family = super::fitted_plant::PlantFamily::new(
-        model,
-        &s,
-        &modes,
-        cv,
-        &super::plant::PlantAero::Default,
-        inputs,
-        outputs,
-    )
-    .map_err(closed_loop::controller_channel_error)?;
+    let family = super::loop_plants::controller_plant(model, &s, &modes, cv, inputs, outputs)?;
     let fitted = family.rfa().is_some();
     let (plant, layout) = family.at_with_layout(speed, rho)?;
     // The controller relabelled with the plant's spelling of the same channels (built in its

@@ -118,23 +118,7 @@ pub struct Margins {
 /// largest |λ| of `poles` (below 0.999 π/dt for a sampled loop), with every pole's Im λ > 0
 /// added (the lightly damped peaks), sorted.
 pub fn margin_grid(poles: &[c64], dt: f64) -> Vec<f64> {
-    let mut top = 10.0 * poles.iter().map(|l| l.norm()).fold(1.0, f64::max);
-    if dt > 0.0 {
-        top = top.min(0.999 * std::f64::consts::PI / dt);
-    }
-    let (lo, hi) = (1e-2f64.log10(), top.log10());
-    let mut w: Vec<f64> = (0..GRID_POINTS)
-        .map(|i| 10f64.powf(lo + (hi - lo) * i as f64 / (GRID_POINTS - 1) as f64))
-        .collect();
-    w.extend(
-        poles
-            .iter()
-            .filter(|l| l.im > 1e-2 && l.im < top)
-            .map(|l| l.im),
-    );
-    w.sort_by(f64::total_cmp);
-    w.dedup();
-    w
+    crate::control::design::pole_grid(poles, dt, GRID_POINTS)
 }
 
 /// The loop L(iω) = −K P_yu of a connection.

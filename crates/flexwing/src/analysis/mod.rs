@@ -28,6 +28,7 @@ pub mod control;
 pub mod fitted_plant;
 pub mod flutter;
 pub mod gust_response;
+mod loop_plants;
 pub mod margins;
 pub mod plant;
 mod stability;

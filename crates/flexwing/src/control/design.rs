@@ -72,14 +72,18 @@ pub struct OutputScale {
     pub basis: &'static str,
 }
 
-/// The frequencies (rad/s) of the peak gain: 2000 log-spaced from 0.01 to 10 × the largest |λ|,
-/// plus every pole's Im λ (where a lightly damped peak is). The grid follows the poles only, so
-/// it is the same for every realisation of the same transfer function.
-fn peak_grid(poles: &[c64]) -> Vec<f64> {
-    let top = 10.0 * poles.iter().map(|l| l.norm()).fold(1.0, f64::max);
+/// `points` log-spaced frequencies (rad/s) from 10⁻² rad/s to 10 × the largest |λ| of `poles`
+/// (below 0.999 π/dt for a sampled system, dt > 0), with every pole's Im λ > 0 added (where a
+/// lightly damped peak is), sorted. The grid follows the poles only, so it is the same for
+/// every realisation of the same transfer function: the peak gain's grid and the margins'.
+pub fn pole_grid(poles: &[c64], dt: f64, points: usize) -> Vec<f64> {
+    let mut top = 10.0 * poles.iter().map(|l| l.norm()).fold(1.0, f64::max);
+    if dt > 0.0 {
+        top = top.min(0.999 * std::f64::consts::PI / dt);
+    }
     let (lo, hi) = (1e-2f64.log10(), top.log10());
-    let mut w: Vec<f64> = (0..PEAK_GRID_POINTS)
-        .map(|i| 10f64.powf(lo + (hi - lo) * i as f64 / (PEAK_GRID_POINTS - 1) as f64))
+    let mut w: Vec<f64> = (0..points)
+        .map(|i| 10f64.powf(lo + (hi - lo) * i as f64 / (points - 1) as f64))
         .collect();
     w.extend(
         poles
@@ -87,6 +91,8 @@ fn peak_grid(poles: &[c64]) -> Vec<f64> {
             .filter(|l| l.im > 1e-2 && l.im < top)
             .map(|l| l.im),
     );
+    w.sort_by(f64::total_cmp);
+    w.dedup();
     w
 }
 
@@ -128,7 +134,7 @@ pub fn output_scales(
     let mut peak = dc.clone();
     let cc = Mat::<c64>::from_fn(outputs.len(), n, |i, j| c64::new(cy[(i, j)], 0.0));
     let bc = Mat::<c64>::from_fn(n, commands.len(), |i, j| c64::new(bu[(i, j)], 0.0));
-    for w in peak_grid(&plant.poles()?) {
+    for w in pole_grid(&plant.poles()?, 0.0, PEAK_GRID_POINTS) {
         let m = Mat::<c64>::from_fn(n, n, |i, j| {
             c64::new(-plant.a[(i, j)], if i == j { w } else { 0.0 })
         });
