@@ -421,6 +421,7 @@ pub fn run(mut a: Args, opts: &Options) -> Result<(), Error> {
         return print_boundary(&a, opts, &model.title, &boundary, (u_lo, u_hi));
     }
     let n = analysis.basis().len();
+    let work = flexwing::aero::pk::work();
     let result = opts.timed(
         &format!(
             "{} sweep, {} speeds x {n} branches",
@@ -429,6 +430,17 @@ pub fn run(mut a: Args, opts: &Options) -> Result<(), Error> {
         ),
         || analysis.run(),
     )?;
+    let work = flexwing::aero::pk::work() - work;
+    if opts.verbose && work.solves > 0 {
+        eprintln!(
+            "timing: pk work: {} root solves, {} Newton iterations ({:.2} per solve), {} eigen fallbacks, {} eigen solves",
+            work.solves,
+            work.newton_iterations,
+            work.newton_iterations as f64 / work.solves as f64,
+            work.eigen_fallbacks,
+            work.eigen_solves
+        );
+    }
     for w in result.sweep.warnings() {
         eprintln!("warning: {w}");
     }
