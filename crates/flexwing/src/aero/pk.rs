@@ -4,7 +4,7 @@
 //! T(p, ω) η = [p² I + p (Ĉ_s + A_I(ω)/ω + gΩ²/ω) + Ω² + A_R(ω)] η = 0,   ω = |Im p|
 //! ```
 //!
-//! (A = A_R + i A_I the aerodynamic operator at the current ω, see [`aero_omega`] for overdamped
+//! (A = A_R + i A_I the aerodynamic operator at the current ω, see `aero_omega` for overdamped
 //! roots), followed from speed to speed by eigenvector continuity, sign changes of ζ refined by
 //! bisection with the root re-tracked from the stable side. The result types and the k method
 //! are in flutter.rs.

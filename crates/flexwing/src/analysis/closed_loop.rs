@@ -35,7 +35,7 @@
 //! divergence. A pole counts as unstable when its rate exceeds [`MARGINAL_RATE`] times its own
 //! scale max(|λ|, ω₁) (ω₁ the lowest structural frequency; a sampled pole also above the
 //! round-off of ln|z|/dt): a marginally stable pole's round-off is not an onset, and a fast pole
-//! that does not couple changes nothing ([`super::stability`]).
+//! that does not couple changes nothing (`analysis/stability.rs`).
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, c64};

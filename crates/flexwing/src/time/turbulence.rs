@@ -20,7 +20,7 @@
 //! ```
 //!
 //! a_k, b_k independent standard normals (Box–Muller on `fastrand`'s seeded generator, in the
-//! order k = 0, 1, …, N/2): each line carries E[power] = Φ(ω_k)Δω exactly (the pair k, N − k
+//! order k = 0, 1, …, N/2): each line carries E\[power\] = Φ(ω_k)Δω exactly (the pair k, N − k
 //! adds 2 Re(X_k e^{iθ}), of variance 2 E|X_k|² = Φ(ω_k)Δω), so the record's PSD, as line
 //! power per line spacing, *is* Φ at every line up to the Nyquist frequency π/h: no filter
 //! fit, no aliasing (the sequence is built directly), Gaussian by construction. What differs

@@ -168,7 +168,7 @@ impl DlmTable {
 }
 
 /// Relative agreement between the kernel and the spline at every midpoint of an automatic
-/// table, each entry on its own row's and column's scale ([`midpoint_error`]). The midpoint
+/// table, each entry on its own row's and column's scale (`midpoint_error`). The midpoint
 /// test measures the table without the midpoint; the table with it is O(2⁻⁴) closer inside
 /// (cubic spline, O(h⁴)). Measured (tests/dlm_lattice.rs): the Goland lattice (8 × 30 boxes,
 /// 10 modes, k to 32.3) takes 133 points and its flutter speed is a dense explicit table's
