@@ -142,19 +142,79 @@ impl resvg::usvg::FontResolver for EmbeddedFont {
 }
 
 /// Rasterises an SVG document (as [`to_svg`] writes it) to PNG bytes at its own pixel size.
+///
+/// Two shortcuts, neither of which changes a pixel: plotters draws the opaque white background
+/// as a rectangle over the whole canvas, which tiny-skia would fill span by span through its
+/// anti-aliasing pipeline (a fifth of the rasterisation); the canvas is filled white directly
+/// instead and that first rectangle dropped. And the opaque picture is written as 8-bit RGB
+/// with fast deflate (fdeflate) instead of RGBA at the default level: a third less data, and
+/// the compression that took a quarter of the figure's time (files about twice as large); a
+/// picture with any transparent pixel keeps tiny-skia's RGBA encoder.
 pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
     use resvg::{tiny_skia, usvg};
     let resolvers = usvg::Resolvers {
         font: &EmbeddedFont,
         ..Default::default()
     };
-    let tree = usvg::Tree::from_str(svg, &usvg::Options::default(), &resolvers)
+    let (svg, white) = without_white_background(svg);
+    let tree = usvg::Tree::from_str(&svg, &usvg::Options::default(), &resolvers)
         .map_err(|e| format!("rendering the SVG: {e}"))?;
     let size = tree.size().to_int_size();
     let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
         .ok_or_else(|| format!("a {}×{} px figure", size.width(), size.height()))?;
+    if white {
+        pixmap.fill(tiny_skia::Color::WHITE);
+    }
     resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
-    pixmap.encode_png().map_err(|e| e.to_string())
+    if pixmap.pixels().iter().any(|p| p.alpha() != 255) {
+        return pixmap.encode_png().map_err(|e| e.to_string());
+    }
+    // Opaque: premultiplied and straight colour agree, so the RGB bytes are the pixels'.
+    let rgb: Vec<u8> = pixmap
+        .pixels()
+        .iter()
+        .flat_map(|p| [p.red(), p.green(), p.blue()])
+        .collect();
+    let mut out = Vec::with_capacity(rgb.len() / 8);
+    {
+        let mut enc = png::Encoder::new(&mut out, size.width(), size.height());
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Fast);
+        let mut w = enc.write_header().map_err(|e| e.to_string())?;
+        w.write_image_data(&rgb).map_err(|e| e.to_string())?;
+        w.finish().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// The SVG without plotters' background, `<rect x="0" y="0" width="W" height="H" opacity="1"
+/// fill="#FFFFFF" stroke="none"/>` right after the `<svg width="W" height="H" …>` tag, and
+/// whether it was there (then the caller fills the canvas white: the same pixels).
+fn without_white_background(svg: &str) -> (std::borrow::Cow<'_, str>, bool) {
+    let attr = |head: &str, name: &str| -> Option<String> {
+        let at = head.find(&format!(" {name}=\""))? + name.len() + 3;
+        let len = head[at..].find('"')?;
+        Some(head[at..at + len].to_string())
+    };
+    let found = (|| {
+        let start = svg.find("<svg")?;
+        let end = start + svg[start..].find('>')? + 1;
+        let head = &svg[start..end];
+        let (w, h) = (attr(head, "width")?, attr(head, "height")?);
+        let rect = format!(
+            "<rect x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" opacity=\"1\" fill=\"#FFFFFF\" stroke=\"none\"/>"
+        );
+        let rest = &svg[end..];
+        let skip = rest.len() - rest.trim_start().len();
+        rest[skip..]
+            .starts_with(&rect)
+            .then(|| format!("{}{}", &svg[..end], &rest[skip + rect.len()..]))
+    })();
+    match found {
+        Some(s) => (std::borrow::Cow::Owned(s), true),
+        None => (std::borrow::Cow::Borrowed(svg), false),
+    }
 }
 
 /// Writes a figure to `path` (.svg or .png; `-`: SVG on standard output) atomically.
@@ -318,4 +378,44 @@ pub(crate) fn padded(lo: f64, hi: f64) -> std::ops::Range<f64> {
     };
     let span = (hi - lo).abs().max(1e-12 * lo.abs().max(1.0));
     (lo - 0.05 * span)..(hi + 0.05 * span)
+}
+
+#[cfg(test)]
+mod png_tests {
+    use super::*;
+
+    /// The shortcuts change no pixel: a figure rasterised with the background pre-filled and
+    /// written as RGB decodes to the RGBA of the plain resvg rendering of the full SVG.
+    #[test]
+    fn fast_png_has_the_pixels_of_the_plain_rendering() {
+        use resvg::{tiny_skia, usvg};
+        let svg = concat!(
+            "<svg width=\"64\" height=\"40\" viewBox=\"0 0 64 40\" xmlns=\"http://www.w3.org/2000/svg\">\n",
+            "<rect x=\"0\" y=\"0\" width=\"64\" height=\"40\" opacity=\"1\" fill=\"#FFFFFF\" stroke=\"none\"/>\n",
+            "<polyline fill=\"none\" opacity=\"1\" stroke=\"#1F77B4\" stroke-width=\"2\" points=\"3.5,30 20.25,5.5 61,37\"/>\n",
+            "<circle cx=\"30.3\" cy=\"20.7\" r=\"6.2\" opacity=\"0.5\" fill=\"#FF7F0E\"/>\n",
+            "</svg>"
+        );
+        assert!(without_white_background(svg).1);
+        let fast = svg_to_png(svg).unwrap();
+        let resolvers = usvg::Resolvers {
+            font: &EmbeddedFont,
+            ..Default::default()
+        };
+        let tree = usvg::Tree::from_str(svg, &usvg::Options::default(), &resolvers).unwrap();
+        let mut plain = tiny_skia::Pixmap::new(64, 40).unwrap();
+        resvg::render(&tree, tiny_skia::Transform::default(), &mut plain.as_mut());
+        let decoder = png::Decoder::new(std::io::Cursor::new(fast));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(
+            (info.width, info.height, info.color_type),
+            (64, 40, png::ColorType::Rgb)
+        );
+        for (px, rgb) in plain.pixels().iter().zip(buf.chunks_exact(3)) {
+            assert_eq!(px.alpha(), 255);
+            assert_eq!([px.red(), px.green(), px.blue()], [rgb[0], rgb[1], rgb[2]]);
+        }
+    }
 }
