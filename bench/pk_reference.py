@@ -8,7 +8,7 @@ for each branch and speed, iterate omega on the full eigen solve of the 2n x 2n 
 matrix, picking the root by MAC with the previous speed's eigenvector. The aerodynamic strip
 integrals are precomputed once in the modal basis (vectorised numpy, not a strawman).
 
-Usage: python3 bench/pk_reference.py [path/to/flexwing]
+Usage: python3 bench/pk_reference.py [path/to/flexwing] [--speeds LO:HI:N] [--reference-only]
 """
 import subprocess
 import sys
@@ -135,20 +135,32 @@ def pk_sweep(omega_s, aero, speeds):
     return sorted(flutter)
 
 
-def main():
+def main(speeds=SPEEDS):
     K, Mm, P = assemble()
     lam, phi = scipy.linalg.eigh(K, Mm)
     omega_s, phi = np.sqrt(lam[:NMODES]), phi[:, :NMODES]
     Pm = [phi.T @ p @ phi for p in P]
-    return pk_sweep(omega_s, lambda u, w: sum(c * p for c, p in zip(strip(u, w), Pm)), SPEEDS)
+    return pk_sweep(omega_s, lambda u, w: sum(c * p for c, p in zip(strip(u, w), Pm)), speeds)
 
 
 if __name__ == "__main__":
-    exe = sys.argv[1] if len(sys.argv) > 1 else "target/release/flexwing"
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("flexwing", nargs="?", default="target/release/flexwing")
+    ap.add_argument("--speeds", default="50:300:200", help="LO:HI:N, as flexwing's --speeds")
+    ap.add_argument("--reference-only", action="store_true",
+                    help="run the numpy sweep only (bench/run_perf.sh times the processes)")
+    a = ap.parse_args()
+    lo, hi, n = a.speeds.split(":")
+    speeds = np.linspace(float(lo), float(hi), int(n))
     t0 = time.perf_counter()
-    ref = main()
+    ref = main(speeds)
     t_ref = time.perf_counter() - t0
-    cmd = [exe, "--verbose", "flutter", "examples/goland_wing.toml", "--speeds", "50:300:200", "--modes", "10", "--json"]
+    print(f"numpy/scipy p-k: {t_ref:.3f} s, flutter {[(round(u, 3), round(w, 3), b) for u, w, b in ref]}")
+    if a.reference_only:
+        sys.exit(0)
+    exe = a.flexwing
+    cmd = [exe, "--verbose", "flutter", "examples/goland_wing.toml", "--speeds", a.speeds, "--modes", "10", "--json"]
     subprocess.run(cmd, check=True, capture_output=True)  # warm the page cache
     t0 = time.perf_counter()
     run = subprocess.run(cmd, check=True, capture_output=True, text=True)
@@ -156,8 +168,7 @@ if __name__ == "__main__":
     import json
     import re
     fw = json.loads(run.stdout)["flutter"]
-    t_sweep = float(re.search(r"timing: p-k sweep[^:]*: ([0-9.]+) s", run.stderr).group(1))
-    print(f"numpy/scipy p-k: {t_ref:.3f} s, flutter {[(round(u, 3), round(w, 3), b) for u, w, b in ref]}")
+    t_sweep = float(re.search(r"timing: pk sweep[^:]*: ([0-9.]+) s", run.stderr).group(1))
     print(f"flexwing flutter (whole process: model, modes, p-k, divergence, JSON): {t_fw:.3f} s, flutter "
           f"{[(round(f['speed_m_s'], 3), round(f['omega_rad_s'], 3), f['branch']) for f in fw]}")
     print(f"flexwing p-k sweep alone (same work as the reference loop): {t_sweep:.3f} s")
