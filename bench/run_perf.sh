@@ -53,7 +53,7 @@ for c in "${cases[@]}"; do
         done
         ;;
     frf)
-        "$fw" --force --set segment.1.elements=999 matrices --out "$tmp/wing999.npz" >/dev/null
+        "$fw" --force --set segment.1.elements=999 matrices --out "$tmp/wing999.npz" >/dev/null 2>&1
         python3 -c "import sys; sys.path.insert(0, 'bench'); import frf_reference; open(sys.argv[1], 'w').write(frf_reference.CHILD)" "$tmp/child.py"
         r=$(time_it frf_ref "python3 $tmp/child.py $tmp/wing999.npz 1000_v 5.0 1500.0 2000")
         cmd="$fw --set segment.1.elements=999 frf --omega 5.0:1500.0:2000:log --input 1000.v --output 1000.v --json"
@@ -63,7 +63,7 @@ for c in "${cases[@]}"; do
         row "the same, RAYON_NUM_THREADS=1" "$f" "$r" "scipy splu loop" "≥ 10×, stable"
         ;;
     pipeline)
-        "$fw" --force matrices --out "$tmp/wing.npz" >/dev/null
+        "$fw" --force matrices --out "$tmp/wing.npz" >/dev/null 2>&1
         mkdir -p "$tmp/fig"
         pipe="bash -c '$fw --force modes --plot $tmp/fig/m.png >/dev/null && $fw --force frf --input 5.v --output 5.v --plot $tmp/fig/b.png >/dev/null && $fw --force simulate --input 5.v --signal chirp:0:25:10 --output 5.v.acc --dt 1e-3 --plot $tmp/fig/c.png >/dev/null'"
         f=$(time_it pipe_fw "$pipe")
