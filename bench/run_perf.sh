@@ -26,7 +26,7 @@ time_it() {
     shift
     hyperfine -N --warmup 1 --runs "$runs" --export-json "$tmp/$name.json" "$@" >/dev/null 2>&1 ||
         hyperfine -N --warmup 1 --runs "$runs" --export-json "$tmp/$name.json" "$@" >&2
-    python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['results'][0]; print(r['median'], r['min'], r['max'])" "$tmp/$name.json"
+    python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['results'][0]; print(r['median'], r['min'], r['max'], r['user'] + r['system'])" "$tmp/$name.json"
 }
 # row CASE FLEXWING_TIMES REFERENCE_TIMES REFERENCE_NAME GOAL
 row() {
@@ -36,12 +36,12 @@ case, fw, ref, ref_name, goal = sys.argv[1:6]
 f = [float(x) for x in fw.split()]
 r = [float(x) for x in ref.split()]
 ms = lambda s: f"{1e3 * s:.1f} ms" if s < 1 else f"{s:.2f} s"
-print(f"| {case} | {ms(f[0])} ({ms(f[1])}–{ms(f[2])}) | {ref_name} {ms(r[0])} ({ms(r[1])}–{ms(r[2])}) | "
+print(f"| {case} | {ms(f[0])} ({ms(f[1])}–{ms(f[2])}), CPU {ms(f[3])} | {ref_name} {ms(r[0])} ({ms(r[1])}–{ms(r[2])}) | "
       f"**{r[0] / f[0]:.1f}×** | {goal} |")
 EOF
 }
 
-echo "| case (whole processes, medians of $runs, min–max) | flexwing | reference | ratio | goal |"
+echo "| case (whole processes: wall medians of $runs, min–max; CPU = user + system, mean) | flexwing | reference | ratio | goal |"
 echo "|---|---|---|---|---|"
 for c in "${cases[@]}"; do
     case $c in
@@ -72,7 +72,7 @@ for c in "${cases[@]}"; do
         for fig in "modes --plot" "frf --input 5.v --output 5.v --plot" "simulate --input 5.v --signal chirp:0:25:10 --output 5.v.acc --dt 1e-3 --plot"; do
             p=$(time_it fig_png "$fw --force $fig $tmp/fig/x.png")
             s=$(time_it fig_svg "$fw --force $fig $tmp/fig/x.svg")
-            python3 -c "import sys; p, s = (float(x.split()[0]) for x in sys.argv[1:3]); print(f'|   {sys.argv[3]}: PNG {1e3*p:.1f} ms, the same as SVG {1e3*s:.1f} ms (PNG rasterisation {1e3*(p-s):.1f} ms) | | | | |')" "$p" "$s" "${fig%% *}"
+            python3 -c "import sys; p, s = ([float(v) for v in x.split()] for x in sys.argv[1:3]); print(f'|   {sys.argv[3]}: PNG {1e3*p[0]:.1f} ms (CPU {1e3*p[3]:.1f} ms), the same as SVG {1e3*s[0]:.1f} ms (CPU {1e3*s[3]:.1f} ms) | | | | |')" "$p" "$s" "${fig%% *}"
         done
         ;;
     *) echo "unknown case $c (pk, frf, pipeline)" >&2; exit 2 ;;
@@ -81,5 +81,10 @@ done
 echo
 echo "load average $(cut -d' ' -f1-3 /proc/loadavg) at the end"
 if [[ " ${cases[*]} " == *" pk "* ]]; then
-    "$fw" --verbose flutter examples/goland_wing.toml --speeds 5:200:200 --modes 10 --json 2>&1 >/dev/null | grep -E "timing: (pk|modes)" | sed 's/^/    /'
+    # Where the p-k time goes: the stages and the solver's work counters, with the default
+    # threads and with one.
+    for t in "" 1; do
+        echo "  5:200:200 m/s, ${t:-default} thread(s):"
+        RAYON_NUM_THREADS=$t "$fw" --verbose flutter examples/goland_wing.toml --speeds 5:200:200 --modes 10 --json 2>&1 >/dev/null | grep -E "timing: (pk|modes)" | sed 's/^/    /'
+    done
 fi

@@ -230,10 +230,11 @@ impl FlutterProblem {
     /// Newton's method on the p-k condition itself: T(p, ω(p)) x = 0, cᴴx = 1, with
     /// T(p, ω) = p² I + p B(ω) + K(ω), B = Ĉ_s + A_I(ω)/ω + gΩ²/ω, K = Ω² + A_R(ω) and ω = ω(p)
     /// of [`aero_omega`] (|Im p| on an oscillatory root), so the fixed point is reached
-    /// quadratically. Converged when |Δp| ≤ 1e-12 max(|p|, ω_min), ω_min the basis's lowest
-    /// frequency: a test relative to |p| alone asks for less than round-off where a real root
-    /// passes through zero (divergence). At most 60 steps, of which [`EXACT_NEWTON_STEPS`] on
-    /// an oscillatory root.
+    /// quadratically. Converged when the error left in p, |Δp| or, once the steps contract by
+    /// q < 1/2, the next step's estimate |Δp| q/(1 − q), is at most 1e-12 max(|p|, ω_min),
+    /// ω_min the basis's lowest frequency: a test relative to |p| alone asks for less than
+    /// round-off where a real root passes through zero (divergence). At most 60 steps, of
+    /// which `EXACT_NEWTON_STEPS` on an oscillatory root.
     ///
     /// ω(p) is not analytic in p (Im p is a real function of p), so the step is real-linear in
     /// Δp = Δσ + iΔω: linearising T(p + Δp, ω + Δω̃)(x + Δx) with Δω̃ = ω_σΔσ + ω_ωΔω (the
@@ -266,6 +267,7 @@ impl FlutterProblem {
             .iter()
             .fold(f64::INFINITY, |a, &w| a.min(w.abs()));
         let mut oscillatory_steps = 0;
+        let mut last_step = f64::INFINITY;
         for step in 1..=60 {
             NEWTON_ITERATIONS.fetch_add(1, Relaxed);
             let (w, (w_s, w_w), a, da) = match jacobian {
@@ -331,7 +333,18 @@ impl FlutterProblem {
                 *xi += y[i][0] - y[i][1] * dw;
             }
             p += dp;
-            if dp.norm() <= 1e-12 * p.norm().max(floor) {
+            // The error left in p is about the next step, |Δp| q/(1 − q) for the observed
+            // contraction q = |Δp|/|Δp_prev| (q ~ |Δp| when convergence is quadratic), so a
+            // step that contracts fast stops one iteration early at the same accuracy.
+            let tol = 1e-12 * p.norm().max(floor);
+            let size = dp.norm();
+            let q = if last_step.is_finite() {
+                size / last_step
+            } else {
+                f64::NAN
+            };
+            last_step = size;
+            if size <= tol || (q.is_finite() && q > 0.0 && q < 0.5 && size * q / (1.0 - q) <= tol) {
                 let p = c64::new(p.re, p.im.abs());
                 return Some((Root::new(p, x), step));
             }
