@@ -266,8 +266,10 @@ pub const MAX_BACKWARD_ERROR: f64 = 1e-10;
 /// (the lowest modes measure ~1e-16).
 pub const MAX_BACKWARD_ERROR_DENSE: f64 = 1e-8;
 
-/// Largest residual the dense path's highest modes are warned for rather than refused.
-const HIGH_MODE_MAX_RESIDUAL: f64 = 1e-5;
+/// The dense path's highest modes are warned for, rather than refused, up to this multiple of
+/// their own round-off scale ε·λ/λ_ref (the flexibility reduction's accuracy for a mode of
+/// eigenvalue λ): beyond it the shape is wrong, not merely imprecise.
+const HIGH_MODE_ROUNDOFF_FACTOR: f64 = 1e4;
 
 /// Every pair either path returns is checked in the original pencil: a backward error
 /// ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) above [`MAX_BACKWARD_ERROR`] (Lanczos) or [`MAX_BACKWARD_ERROR_DENSE`]
@@ -286,12 +288,15 @@ fn check_residuals(s: &Structure, modes: &mut Modes, path: SolverPath) -> Result
     };
     let bad = |r: f64| r.is_nan() || r > max; // NaN fails too: not `r > max`
     let is_high = |i: usize| modes.omega_rad_s[i].powi(2) > high;
-    // The exception is bounded: ε·λ/λ_ref is measured up to 3e-8; a highest mode's shape off
-    // by more than HIGH_MODE_MAX_RESIDUAL is a wrong shape, an error like any other.
+    // The exception is bounded by each mode's own round-off scale ε·λ/λ_ref: a highest mode's
+    // shape off by more than HIGH_MODE_ROUNDOFF_FACTOR times it is wrong, an error like any
+    // other.
+    let lambda_ref = modes.reference_omega2.max(f64::MIN_POSITIVE);
     let high_bad: Vec<usize> = (0..modes.len())
         .filter(|&i| {
             let r = modes.residuals[i];
-            is_high(i) && bad(r) && r <= HIGH_MODE_MAX_RESIDUAL
+            let scale = f64::EPSILON * modes.omega_rad_s[i].powi(2) / lambda_ref;
+            is_high(i) && bad(r) && r <= HIGH_MODE_ROUNDOFF_FACTOR * scale
         })
         .collect();
     if let (Some(&first), Some(worst)) = (
