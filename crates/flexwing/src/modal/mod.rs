@@ -266,79 +266,6 @@ pub const MAX_BACKWARD_ERROR: f64 = 1e-10;
 /// (the lowest modes measure ~1e-16).
 pub const MAX_BACKWARD_ERROR_DENSE: f64 = 1e-8;
 
-/// The dense path's highest modes are warned for, rather than refused, up to this multiple of
-/// their own round-off scale ε·λ/λ_ref (the flexibility reduction's accuracy for a mode of
-/// eigenvalue λ): beyond it the shape is wrong, not merely imprecise.
-const HIGH_MODE_ROUNDOFF_FACTOR: f64 = 1e4;
-
-/// Every pair either path returns is checked in the original pencil: a backward error
-/// ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) above [`MAX_BACKWARD_ERROR`] (Lanczos) or [`MAX_BACKWARD_ERROR_DENSE`]
-/// means the solve went wrong, not round-off: a failed analysis naming the mode, its residual
-/// and a remedy, never a mode table. Exception, warned instead: the dense path's highest modes,
-/// above √(λ_ref·λ_max) where `finish` takes the K Rayleigh quotient, whose shapes the
-/// flexibility reduction gets only to ε·λ/λ_ref (measured up to 3e-8 on 180-DoF complete
-/// solves); their ω is the Rayleigh quotient's, second order in the shape error.
-fn check_residuals(s: &Structure, modes: &mut Modes, path: SolverPath) -> Result<(), Error> {
-    let (max, high) = match path {
-        SolverPath::Dense => (
-            MAX_BACKWARD_ERROR_DENSE,
-            (modes.reference_omega2 * accuracy::lambda_max_bound(s)).sqrt(),
-        ),
-        SolverPath::Lanczos(_) => (MAX_BACKWARD_ERROR, f64::INFINITY),
-    };
-    let bad = |r: f64| r.is_nan() || r > max; // NaN fails too: not `r > max`
-    let is_high = |i: usize| modes.omega_rad_s[i].powi(2) > high;
-    // The exception is bounded by each mode's own round-off scale ε·λ/λ_ref: a highest mode's
-    // shape off by more than HIGH_MODE_ROUNDOFF_FACTOR times it is wrong, an error like any
-    // other.
-    let lambda_ref = modes.reference_omega2.max(f64::MIN_POSITIVE);
-    let high_bad: Vec<usize> = (0..modes.len())
-        .filter(|&i| {
-            let r = modes.residuals[i];
-            let scale = f64::EPSILON * modes.omega_rad_s[i].powi(2) / lambda_ref;
-            is_high(i) && bad(r) && r <= HIGH_MODE_ROUNDOFF_FACTOR * scale
-        })
-        .collect();
-    if let (Some(&first), Some(worst)) = (
-        high_bad.first(),
-        high_bad
-            .iter()
-            .map(|&i| modes.residuals[i])
-            .reduce(f64::max),
-    ) {
-        modes.warnings.push(format!(
-            "{} of the highest modes (from mode {}, {:.4e} rad/s) have shape residuals up to \
-             {worst:.1e} > {max:.0e}: the dense reduction resolves their shapes only to \
-             ε·λ/λ₁ (their frequencies are Rayleigh quotients); use fewer modes or a coarser mesh \
-             where the shapes matter",
-            high_bad.len(),
-            first + 1,
-            modes.omega_rad_s[first]
-        ));
-    }
-    let Some((i, r)) = (0..modes.len())
-        .map(|i| (i, modes.residuals[i]))
-        .find(|&(i, r)| bad(r) && !high_bad.contains(&i))
-    else {
-        return Ok(());
-    };
-    Err(Error::non_finite(
-        "modal analysis",
-        format!(
-            "mode {} ({:.6e} rad/s) by the {} solver: residual ‖Kφ − ω²Mφ‖/(‖K‖‖φ‖) = {r:.1e} > \
-             {max:.0e}, the solver's accuracy (hint: a very soft or very stiff \
-             root spring or property contrast: try the other solver (`--solver dense` below \
-             20000 DoFs), or springs closer to the wing's stiffness)",
-            i + 1,
-            modes.omega_rad_s[i],
-            match path {
-                SolverPath::Dense => "dense",
-                SolverPath::Lanczos(_) => "Lanczos",
-            }
-        ),
-    ))
-}
-
 /// The lowest `count` modes (all of them with `None`), by the solver [`Solver::Auto`] picks.
 pub fn solve(s: &Structure, count: Option<usize>) -> Result<Modes, Error> {
     solve_with(s, count, &ModalOptions::default())
@@ -398,7 +325,7 @@ pub fn solve_with(
     let top = modes.omega_rad_s.last().copied().unwrap_or(0.0);
     modes.warnings = filter.warnings(top);
     modes.dropped = filter.dropped;
-    check_residuals(s, &mut modes, path)?;
+    accuracy::check_residuals(s, &mut modes, path)?;
     modes.first_index = sturm_check(s, &modes, opts.shift_rad2_s2 != 0.0)?;
     if modes.first_index.is_none() {
         modes.warnings.push(format!(
@@ -643,7 +570,7 @@ pub fn all_modes(s: &Structure) -> Result<Modes, Error> {
     };
     let mut modes = finish(s, omega2, phi, vec![f64::NAN; n], lref);
     check_spectrum(&modes)?;
-    check_residuals(s, &mut modes, SolverPath::Dense)?;
+    accuracy::check_residuals(s, &mut modes, SolverPath::Dense)?;
     modes.accuracy = accuracy::estimate(s, &modes);
     Ok(modes)
 }
