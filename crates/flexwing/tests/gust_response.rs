@@ -1,4 +1,4 @@
-//! The closed-loop gust response with actuator limits (issue 14, analysis/gust_response.rs).
+//! The closed-loop gust response with actuator limits (analysis/gust_response.rs).
 //! The von Kármán turbulence it is driven with is checked in tests/turbulence.rs; here, that a
 //! turbulence run states the band its PSD holds against the band the wing's modes need.
 //!

@@ -27,6 +27,7 @@ pub mod closed_loop;
 pub mod control;
 pub mod fitted_plant;
 pub mod flutter;
+mod flutter_fit;
 pub mod gust_response;
 mod loop_plants;
 pub mod margins;
